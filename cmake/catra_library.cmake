@@ -1,0 +1,23 @@
+# catra_library(NAME FOLDER SOURCES... DEPS ...)
+#
+# One library target per folder of the architecture page. The build enforces
+# which folder may include which: the repository root is never on the include
+# path. Instead each target publishes a private include root holding a single
+# link, <root>/<FOLDER> -> the folder, so a file sees exactly the folders of the
+# targets it links (its own and its DEPS), and an #include of any other folder
+# fails to compile.
+set(CATRA_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+
+function(catra_library name folder)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  set(root "${CMAKE_BINARY_DIR}/include_roots/${name}")
+  get_filename_component(link_parent "${root}/${folder}" DIRECTORY)
+  file(MAKE_DIRECTORY "${link_parent}")
+  if(NOT EXISTS "${root}/${folder}")
+    file(CREATE_LINK "${CMAKE_SOURCE_DIR}/${folder}" "${root}/${folder}" SYMBOLIC)
+  endif()
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC "${root}")
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_options(${name} PRIVATE ${CATRA_WARNINGS})
+endfunction()

@@ -1,0 +1,5 @@
+add_subdirectory(core)
+add_subdirectory(optics)
+add_subdirectory(maps)
+add_subdirectory(procedures)
+add_subdirectory(session)

@@ -1,0 +1,65 @@
+// A set of maps over the lens: what a strategy estimates and what `catra truth`
+// computes, in the shape of maps.json (session-output.md). A map that was not
+// measured is absent from every cell (std::nullopt), never zero.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "engine/core/stimulus.h"
+
+namespace catra {
+
+struct Estimate {
+  double mean = 0.0;
+  double sd = 0.0;
+};
+
+struct CellMaps {
+  Cell cell;
+  glm::dvec2 xy_mm{0.0, 0.0};  // nominal centre (i, j) * pitch
+  double p_opaque = 0.0;
+  std::optional<Estimate> attenuation;
+  std::optional<Estimate> psf_beta;
+  std::optional<Estimate> psf_sigma_deg;
+  std::optional<Estimate> contrast_threshold;
+};
+
+struct MapSummary {
+  double opacity_area_mm2 = 0.0;
+  std::optional<glm::dvec2> opacity_centroid_mm;  // absent when no cell is opaque
+  double cataract_p = 0.0;
+  bool cataract_decision = false;
+  std::vector<std::string> warnings;
+};
+
+struct PlannerTiming {
+  double mean_ms = 0.0;
+  double p95_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+struct MapSet {
+  std::string prototype;
+  std::string strategy;
+  std::uint64_t seed = 0;
+  std::string eye;
+  double opacity_criterion = 0.2;
+  Estimate pupil_radius_mm;
+  double pitch_mm = 0.0;
+  double beam_radius_mm = 0.0;
+  std::vector<CellMaps> cells;
+  MapSummary summary;
+  // Responses by task name ("pupil", "scan", ...) and in total; absent for truth.
+  std::optional<std::map<std::string, int>> responses;
+  int realignments = 0;
+  double duration_s = 0.0;
+  std::optional<PlannerTiming> planner_ms;
+};
+
+}  // namespace catra

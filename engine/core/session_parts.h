@@ -1,0 +1,29 @@
+// The two roles that face the session loop from outside the engine: the display
+// (turns a Stimulus into what was really shown) and the observer (a simulated
+// person or a human at a keypad; the engine cannot tell them apart).
+#pragma once
+
+#include "engine/core/stimulus.h"
+
+namespace catra {
+
+class Display {
+ public:
+  virtual ~Display() = default;
+  virtual Presented present(const Stimulus& stimulus) = 0;
+};
+
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  // Answers trial number `trial_index` (0-based). A simulated observer draws
+  // everything it needs for this trial from streams keyed by the index, so that
+  // replaying a logged session rebuilds its state exactly.
+  virtual Response respond(const Presented& presented, int trial_index) = 0;
+  // Session time so far, in seconds (the sum of response times).
+  virtual double session_time_s() const = 0;
+  // Number of realignments so far.
+  virtual int realignments() const = 0;
+};
+
+}  // namespace catra

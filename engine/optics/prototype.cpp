@@ -1,0 +1,212 @@
+#include "engine/optics/prototype.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+#include "engine/core/config_table.h"
+
+namespace catra {
+
+bool Prototype::supports(Task task) const {
+  return std::find(tests.begin(), tests.end(), task) != tests.end();
+}
+
+namespace {
+
+// prototypes.md, "The three prototypes". Values marked "inferred" there are
+// the project's reading of the paper.
+Prototype dual_lcd() {
+  Prototype p;
+  p.name = "dual_lcd";
+  p.far_layer = "18-inch monochrome medical LCD, 90 DPI";
+  p.near_layer = NearLayer::kLcd;
+  p.pixel_pitch_mm = 0.280;
+  p.layer_gap_mm = 24.0;
+  p.lens_diopters = 20.0;
+  p.contrast_ratio = 550.0;
+  p.max_luminance_cd_m2 = 700.0;
+  p.tests = {Task::kPupil, Task::kScan, Task::kBrightness, Task::kContrast, Task::kPsf};
+  return p;
+}
+
+Prototype dlp_mask() {
+  Prototype p;
+  p.name = "dlp_mask";
+  p.far_layer = "Mitsubishi PK10 pocket DLP onto a 50 x 40 mm diffuser";
+  p.near_layer = NearLayer::kPinholeMask;
+  p.pixel_pitch_mm = 0.0625;
+  p.layer_gap_mm = 81.0;
+  p.lens_diopters = 16.0;
+  p.pinhole_radius_mm = 0.1;
+  p.contrast_ratio = 2000.0;
+  p.max_luminance_cd_m2 = 1000.0;
+  p.tests = {Task::kPupil, Task::kScan, Task::kBrightness};
+  return p;
+}
+
+Prototype phone() {
+  Prototype p;
+  p.name = "phone";
+  p.far_layer = "Samsung Behold II LCD, 180 DPI";
+  p.near_layer = NearLayer::kPinholeMask;
+  p.pixel_pitch_mm = 0.141;
+  p.layer_gap_mm = 40.0;
+  p.lens_diopters = 25.0;
+  p.pinhole_radius_mm = 0.1;
+  p.contrast_ratio = 300.0;
+  p.max_luminance_cd_m2 = 300.0;
+  p.tests = {Task::kPupil, Task::kScan, Task::kBrightness};
+  return p;
+}
+
+const char* near_layer_name(NearLayer n) { return n == NearLayer::kLcd ? "lcd" : "pinhole_mask"; }
+
+}  // namespace
+
+std::vector<std::string> builtin_prototype_names() { return {"dual_lcd", "dlp_mask", "phone"}; }
+
+std::optional<Prototype> builtin_prototype(const std::string& name) {
+  if (name == "dual_lcd") return dual_lcd();
+  if (name == "dlp_mask") return dlp_mask();
+  if (name == "phone") return phone();
+  return std::nullopt;
+}
+
+Status require_task(const Prototype& p, Task task) {
+  if (p.supports(task)) return {};
+  std::string why;
+  if (p.near_layer == NearLayer::kPinholeMask && (task == Task::kContrast || task == Task::kPsf)) {
+    why = ": its near layer is a fixed pinhole mask, which cannot draw the " +
+          std::string(task == Task::kContrast ? "Landolt C of the contrast test"
+                                              : "PSF model pattern") +
+          " (prototypes.md); it measures the pupil, opacity and attenuation maps only";
+  }
+  return Error{"prototype `" + p.name + "` cannot run the " + task_name(task) + " test" + why};
+}
+
+Result<Prototype> parse_prototype_toml(const std::string& text, const std::string& label) {
+  auto parsed = parse_toml_text(text, label);
+  CATRA_TRY(parsed);
+  ConfigTable t(parsed.value(), label, "");
+  Prototype p;
+
+  auto positive = [&](const std::string& key, double& out) -> Status {
+    auto v = t.required_number(key);
+    CATRA_TRY(v);
+    if (!(v.value() > 0.0)) return t.error(key, "must be > 0 (got " + format_number(v.value()) + ")");
+    out = v.value();
+    return {};
+  };
+
+  auto name = t.required_string("name");
+  CATRA_TRY(name);
+  p.name = name.value();
+  auto far = t.string("far_layer");
+  CATRA_TRY(far);
+  p.far_layer = far.value().value_or("");
+  auto near = t.required_string("near_layer");
+  CATRA_TRY(near);
+  if (near.value() == "lcd") {
+    p.near_layer = NearLayer::kLcd;
+  } else if (near.value() == "pinhole_mask") {
+    p.near_layer = NearLayer::kPinholeMask;
+  } else {
+    return t.error("near_layer", "must be \"lcd\" or \"pinhole_mask\" (got \"" + near.value() + "\")");
+  }
+  CATRA_TRY(positive("pixel_pitch_mm", p.pixel_pitch_mm));
+  CATRA_TRY(positive("layer_gap_mm", p.layer_gap_mm));
+  CATRA_TRY(positive("lens_diopters", p.lens_diopters));
+  CATRA_TRY(positive("max_luminance_cd_m2", p.max_luminance_cd_m2));
+  auto cr = t.required_number("contrast_ratio");
+  CATRA_TRY(cr);
+  if (!(cr.value() > 1.0)) return t.error("contrast_ratio", "must be > 1 (got " + format_number(cr.value()) + ")");
+  p.contrast_ratio = cr.value();
+
+  auto bits = t.integer("bit_depth");
+  CATRA_TRY(bits);
+  p.bit_depth = bits.value().value_or(8);
+  if (p.bit_depth < 1 || p.bit_depth > 16) return t.error("bit_depth", "must be in 1 .. 16 (got " + std::to_string(p.bit_depth) + ")");
+
+  auto gamma = t.number("gamma");
+  CATRA_TRY(gamma);
+  p.gamma = gamma.value().value_or(2.2);
+  if (!(p.gamma > 0.0)) return t.error("gamma", "must be > 0");
+
+  auto relief = t.number("eye_relief_mm");
+  CATRA_TRY(relief);
+  p.eye_relief_mm = relief.value().value_or(0.0);
+  if (!(p.eye_relief_mm >= 0.0)) return t.error("eye_relief_mm", "must be >= 0");
+
+  auto pinhole = t.number("pinhole_radius_mm");
+  CATRA_TRY(pinhole);
+  if (pinhole.value()) {
+    if (p.near_layer != NearLayer::kPinholeMask) return t.error("pinhole_radius_mm", "only a pinhole_mask near layer has a pinhole radius");
+    if (!(*pinhole.value() > 0.0)) return t.error("pinhole_radius_mm", "must be > 0");
+    p.pinhole_radius_mm = *pinhole.value();
+  }
+
+  auto beam = t.number("beam_radius_mm");
+  CATRA_TRY(beam);
+  if (beam.value()) {
+    if (!(*beam.value() > 0.0)) return t.error("beam_radius_mm", "must be > 0 (got " + format_number(*beam.value()) + ")");
+    p.beam_radius_mm_override = *beam.value();
+  }
+
+  auto tests = t.strings("tests");
+  CATRA_TRY(tests);
+  if (!tests.value()) return t.error("tests", "is required (a list of: pupil, scan, brightness, contrast, psf)");
+  for (const std::string& s : *tests.value()) {
+    auto task = task_from_name(s);
+    if (!task) return t.error("tests", "unknown test \"" + s + "\" (known: pupil, scan, brightness, contrast, psf)");
+    if (p.near_layer == NearLayer::kPinholeMask && (*task == Task::kContrast || *task == Task::kPsf)) {
+      return t.error("tests", "a pinhole_mask near layer cannot run the " + s + " test (it cannot draw the Landolt C or the PSF model pattern)");
+    }
+    if (!p.supports(*task)) p.tests.push_back(*task);
+  }
+  for (Task needed : {Task::kPupil, Task::kScan}) {
+    if (!p.supports(needed)) return t.error("tests", std::string("must include \"") + task_name(needed) + "\": every session measures the pupil and scans the lens");
+  }
+  CATRA_TRY(t.finish());
+  return p;
+}
+
+Result<Prototype> load_prototype_file(const std::string& file) {
+  auto table = parse_toml_file(file);  // only to report a missing file with its name
+  CATRA_TRY(table);
+  std::ostringstream text;
+  text << toml::toml_formatter(table.value());
+  return parse_prototype_toml(text.str(), file);
+}
+
+Result<Prototype> load_prototype(const std::string& name_or_file) {
+  if (auto p = builtin_prototype(name_or_file)) return *p;
+  if (std::filesystem::exists(name_or_file)) return load_prototype_file(name_or_file);
+  return Error{"--prototype: `" + name_or_file +
+               "` is neither a built-in prototype (dual_lcd, dlp_mask, phone) nor a readable file"};
+}
+
+std::string prototype_to_toml(const Prototype& p) {
+  toml::table t;
+  t.insert("name", p.name);
+  t.insert("far_layer", p.far_layer);
+  t.insert("near_layer", near_layer_name(p.near_layer));
+  t.insert("pixel_pitch_mm", p.pixel_pitch_mm);
+  t.insert("layer_gap_mm", p.layer_gap_mm);
+  t.insert("lens_diopters", p.lens_diopters);
+  if (p.near_layer == NearLayer::kPinholeMask) t.insert("pinhole_radius_mm", p.pinhole_radius_mm);
+  t.insert("contrast_ratio", p.contrast_ratio);
+  t.insert("max_luminance_cd_m2", p.max_luminance_cd_m2);
+  t.insert("bit_depth", p.bit_depth);
+  t.insert("gamma", p.gamma);
+  t.insert("eye_relief_mm", p.eye_relief_mm);
+  if (p.beam_radius_mm_override) t.insert("beam_radius_mm", *p.beam_radius_mm_override);
+  toml::array tests;
+  for (Task task : p.tests) tests.push_back(task_name(task));
+  t.insert("tests", tests);
+  std::ostringstream out;
+  out << t;
+  return out.str();
+}
+
+}  // namespace catra

@@ -1,0 +1,59 @@
+// A display prototype: the far layer, the near layer (a programmable LCD or a
+// fixed pinhole mask), the lens, and what it can measure (prototypes.md).
+// The three of the paper are built in by name; others load from TOML files
+// with exactly the keys of `load_prototype_file`.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/core/task.h"
+
+namespace catra {
+
+enum class NearLayer { kLcd, kPinholeMask };
+
+struct Prototype {
+  std::string name;
+  std::string far_layer;             // free-text description of the far layer
+  NearLayer near_layer = NearLayer::kLcd;
+  double pixel_pitch_mm = 0.0;       // p, far layer
+  double layer_gap_mm = 0.0;         // f_m
+  double lens_diopters = 0.0;        // the lens at the eye; f_l = 1000 / D mm
+  double pinhole_radius_mm = 0.0;    // pinhole-mask prototypes only (informative)
+  double contrast_ratio = 0.0;       // black level = 1 / contrast_ratio
+  double max_luminance_cd_m2 = 0.0;
+  int bit_depth = 8;
+  double gamma = 2.2;                // transfer curve exponent (prototypes.md "Luminance")
+  double eye_relief_mm = 0.0;        // t of Eq. 2: lens-to-eye distance (not in the paper's
+                                     // table; 0 puts the lens at the eye as Figure 3 draws it)
+  std::vector<Task> tests;           // what it can run
+  std::optional<double> beam_radius_mm_override;  // a measured or modelled r_b
+
+  double lens_focal_length_mm() const { return 1000.0 / lens_diopters; }
+  // f_l / f_m: far-layer millimetres to cornea millimetres.
+  double magnification() const { return lens_focal_length_mm() / layer_gap_mm; }
+  bool supports(Task task) const;
+};
+
+// Built-in prototypes: "dual_lcd", "dlp_mask", "phone".
+std::vector<std::string> builtin_prototype_names();
+std::optional<Prototype> builtin_prototype(const std::string& name);
+
+// A prototype by built-in name or from a TOML file. Errors name the file, key
+// and rule; an unknown key is an error.
+Result<Prototype> load_prototype(const std::string& name_or_file);
+Result<Prototype> load_prototype_file(const std::string& file);
+Result<Prototype> parse_prototype_toml(const std::string& text, const std::string& label);
+
+// The prototype as TOML that `load_prototype_file` reads back to an equal one
+// (the session log stores this).
+std::string prototype_to_toml(const Prototype& prototype);
+
+// An Error unless the prototype can run `task`; the message says why (a
+// pinhole mask cannot draw the Landolt C or the PSF model pattern).
+Status require_task(const Prototype& prototype, Task task);
+
+}  // namespace catra

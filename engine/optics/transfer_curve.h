@@ -1,0 +1,28 @@
+// A display layer's transfer curve: code value to relative linear luminance
+// (prototypes.md, "Luminance"): gamma between the black level 1/contrast_ratio
+// and 1, with 2^bit_depth codes. The shown luminance is always one of these
+// levels; `nearest_level` says which.
+#pragma once
+
+#include "engine/optics/prototype.h"
+
+namespace catra {
+
+class TransferCurve {
+ public:
+  explicit TransferCurve(const Prototype& p);
+  int max_code() const { return max_code_; }
+  double black_level() const { return black_; }
+  // Luminance of a code value, relative to full white.
+  double luminance_rel(int code) const;
+  // The code whose luminance is nearest to `luminance_rel` (ties to the lower).
+  int nearest_code(double target_rel) const;
+  double nearest_level(double target_rel) const { return luminance_rel(nearest_code(target_rel)); }
+
+ private:
+  int max_code_;
+  double black_;
+  double gamma_;
+};
+
+}  // namespace catra

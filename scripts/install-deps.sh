@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages catra builds with (../shared/notes/toolchain.md).
+# Idempotent and quiet: it does nothing, and prints nothing, when every package
+# is already there. Needs root (or sudo) only when something is missing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libsqlite3-dev libgtest-dev libbenchmark-dev
+  libceres-dev libeigen3-dev libglm-dev libboost-math-dev
+  libopenimageio-dev openimageio-tools
+  libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+  libglfw3-dev libfftw3-dev
+  gnuplot-nox
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "catra: installing ${#missing[@]} missing Debian packages: ${missing[*]}" >&2
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get -o DPkg::Lock::Timeout=600 update -qq >/dev/null
+$sudo apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "catra: packages installed" >&2
