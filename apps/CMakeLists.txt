@@ -1,1 +1,8 @@
-
+add_executable(catra main.cpp screen_command.cpp truth_command.cpp score_command.cpp)
+target_include_directories(catra PRIVATE ${CMAKE_BINARY_DIR}/include_roots/apps)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include_roots/apps)
+if(NOT EXISTS ${CMAKE_BINARY_DIR}/include_roots/apps/apps)
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR}/apps ${CMAKE_BINARY_DIR}/include_roots/apps/apps SYMBOLIC)
+endif()
+target_link_libraries(catra PRIVATE catra_engine_session catra_engine_maps catra_observers catra_display CLI11::CLI11)
+target_compile_options(catra PRIVATE ${CATRA_WARNINGS})

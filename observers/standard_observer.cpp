@@ -187,4 +187,15 @@ Response StandardObserver::respond(const Presented& pr, int trial_index) {
   return r;
 }
 
+Status StandardObserver::replay(const Trial& logged) {
+  const Response r = respond(logged.presented, logged.index);
+  const Response& l = logged.response;
+  if (r.yes != l.yes || r.yes2 != l.yes2 || r.orientation != l.orientation ||
+      r.response_time_s != l.response_time_s || r.realigned != l.realigned) {
+    return Error{"session log: trial " + std::to_string(logged.index) +
+                 " was answered differently by this simulated observer (another eye, seed or catra version?)"};
+  }
+  return {};
+}
+
 }  // namespace catra

@@ -38,6 +38,7 @@ class StandardObserver final : public Observer {
   Response respond(const Presented& presented, int trial_index) override;
   double session_time_s() const override { return time_s_; }
   int realignments() const override { return realignments_; }
+  Status replay(const Trial& logged) override;
 
   // Probabilities of section 6 at the current eye offset.
   ResponseModel model(const Presented& presented) const;

@@ -141,15 +141,16 @@ Status ConfigTable::finish() const {
 }
 
 Result<toml::table> parse_toml_text(const std::string& text, const std::string& label) {
-  toml::parse_result parsed = toml::parse(text, label);
-  if (!parsed) {
-    const auto& err = parsed.error();
+  // Debian's toml++ is a compiled library built with exceptions, so parse
+  // errors arrive as toml::parse_error; it stops here, as an Error.
+  try {
+    return toml::parse(text, label);
+  } catch (const toml::parse_error& err) {
     std::ostringstream msg;
     msg << label << ":" << err.source().begin.line << ":" << err.source().begin.column
         << ": not valid TOML: " << err.description();
     return Error{msg.str()};
   }
-  return std::move(parsed).table();
 }
 
 Result<toml::table> parse_toml_file(const std::string& file) {

@@ -3,6 +3,7 @@
 // person or a human at a keypad; the engine cannot tell them apart).
 #pragma once
 
+#include "engine/core/error.h"
 #include "engine/core/stimulus.h"
 
 namespace catra {
@@ -24,6 +25,11 @@ class Observer {
   virtual double session_time_s() const = 0;
   // Number of realignments so far.
   virtual int realignments() const = 0;
+  // Takes a trial from the log of an interrupted session, as if it had just
+  // happened, to rebuild the observer's state. A simulated observer answers it
+  // again and fails if its answer differs from the logged one (the log does
+  // not belong to this eye, seed or build).
+  virtual Status replay(const Trial& logged) = 0;
 };
 
 }  // namespace catra

@@ -144,7 +144,7 @@ def _seg_dist(ax, ay, bx, by, x, y):
 
 
 def ellipse_distance_q1(e0, e1, y0, y1):
-    """Distance from (y0, y1), y0, y1 >= 0, to the ellipse (x/e0)^2 + (x/e1)^2 = 1,
+    """Distance from (y0, y1), y0, y1 >= 0, to the ellipse (x0/e0)^2 + (x1/e1)^2 = 1,
     e0 >= e1 > 0 (Eberly, 'Distance from a point to an ellipse'), root found by
     Newton's method started at a lower bound of the convex decreasing function."""
     if y1 > 0.0:
@@ -889,10 +889,12 @@ def derived(T, S, SS, c0):
     return a, beta, sigma, contrast
 
 
-DEFAULT_RINGS = {"dual_lcd": 12, "dlp_mask": 8, "phone": 8}
+DEFAULT_RINGS = {"dual_lcd": 16, "dlp_mask": 8, "phone": 10}
 
 
-def truth_maps(eye, prototype, rings=None):
+def truth_maps(eye, prototype, rings=None, raw=None):
+    """The truth maps document.  If raw is a dict, it is filled with
+    (x_mm, y_mm) -> (T, S, <s sigma^2>) per cell."""
     pitch, rb = prototype_geometry(prototype)
     quad = make_quad(rb, rings or DEFAULT_RINGS[prototype])
     scale = (1.0 - eye["c"] / eye["fe"]) / (1.0 - DEFAULT_C / DEFAULT_FE)
@@ -911,6 +913,8 @@ def truth_maps(eye, prototype, rings=None):
                 continue
             T, S, SS = footprint_means(eye["regions"], rx, ry, rb, quad)
             a, beta, sigma, contrast = derived(T, S, SS, eye["c0"])
+            if raw is not None:
+                raw[(x, y)] = (T, S, SS)
             op = 1 if a >= OPACITY_CRITERION else 0
             cell = {"x_mm": x, "y_mm": y, "p_opaque": op,
                     "attenuation": {"mean": a, "sd": 0}}
@@ -1000,7 +1004,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     if args.selftest:
-        return selftest(args.seed, 6, 8)
+        return selftest(args.seed, 6, 4)
     if not (args.eye and args.prototype and args.out):
         ap.error("--eye, --prototype and --out are required")
     try:

@@ -1,0 +1,37 @@
+// catra: measuring cataracts with a light-field display and a person's answers.
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "apps/commands.h"
+#include "engine/core/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"catra: map a cataract (opacity, attenuation, contrast, PSF) across the lens "
+               "from a person's answers on a light-field display"};
+  app.set_version_flag("--version", std::string("catra ") + catra::kSoftwareVersion);
+  app.require_subcommand(1);
+  std::map<const CLI::App*, catra::CommandRun> runs;
+  auto add = [&](auto adder) {
+    const std::size_t before = app.get_subcommands({}).size();
+    catra::CommandRun run = adder(app);
+    runs[app.get_subcommands({})[before]] = run;
+  };
+  add(catra::add_screen_command);
+  add(catra::add_truth_command);
+  add(catra::add_score_command);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return catra::kExitBadInput;
+  }
+  for (const CLI::App* sub : app.get_subcommands()) return runs.at(sub)();
+  return catra::kExitBadInput;
+}

@@ -1,0 +1,267 @@
+// `catra screen`: one session, fresh or resumed, written to an output folder:
+//   DIR/session.sqlite  the log (the source of truth)
+//   DIR/maps.json       the maps (session-output.md)
+//   DIR/images/         a PNG and an EXR per measured map
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "display/direct_display.h"
+#include "engine/core/version.h"
+#include "engine/maps/map_images.h"
+#include "engine/maps/maps_json.h"
+#include "engine/optics/geometry.h"
+#include "engine/session/options_json.h"
+#include "engine/session/session_log.h"
+#include "engine/session/session_runner.h"
+#include "observers/eye.h"
+#include "observers/standard_observer.h"
+
+namespace catra {
+
+namespace {
+
+struct ScreenArgs {
+  std::string observer = "simulated";
+  std::string eye;
+  std::string prototype = "phone";
+  std::string strategy = "paper";
+  std::uint64_t seed = 1;
+  std::string out;
+  std::string resume;
+  int max_responses = 0;
+  bool screen = false;
+  std::string maps;
+  double criterion = 0.2;
+  std::string display = "none";
+  int scan_points = 0;
+  double scan_dwell_s = 0.5;
+  int pace_ms = 0;
+  bool force = false;
+  bool quiet = false;
+};
+
+int bad_input(const std::string& message) {
+  std::cerr << "catra screen: " << message << "\n";
+  return kExitBadInput;
+}
+
+void print_summary(const MapSet& m, const std::string& dir, const std::vector<std::string>& images,
+                   const std::string& stop_reason) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2);
+  o << "catra screen: eye " << m.eye << ", prototype " << m.prototype << ", strategy " << m.strategy << ", seed "
+    << m.seed << (stop_reason == "finished" ? "" : " (stopped: " + stop_reason + ")") << "\n";
+  o << "  pupil radius       " << m.pupil_radius_mm.mean << " +- " << m.pupil_radius_mm.sd << " mm\n";
+  o << "  opacity area       " << std::setprecision(3) << m.summary.opacity_area_mm2 << " mm^2";
+  if (m.summary.opacity_centroid_mm) {
+    o << std::setprecision(2) << ", centroid (" << m.summary.opacity_centroid_mm->x << ", "
+      << m.summary.opacity_centroid_mm->y << ") mm";
+  }
+  o << "\n" << std::setprecision(2);
+  double sum = 0.0;
+  int n = 0;
+  for (const CellMaps& c : m.cells) {
+    if (c.p_opaque >= 0.5 && c.attenuation) {
+      sum += c.attenuation->mean;
+      ++n;
+    }
+  }
+  if (n > 0) {
+    const double a = sum / n;
+    o << "  mean attenuation   " << a << " in the opacity (needs " << std::setprecision(0)
+      << 100.0 * (1.0 / (1.0 - a) - 1.0) << "% more light)\n" << std::setprecision(2);
+  } else {
+    o << "  mean attenuation   - (no opacity)\n";
+  }
+  o << "  cataract present   " << (m.summary.cataract_decision ? "yes" : "no") << "\n";
+  int total = 0;
+  std::string parts;
+  for (const auto& [task, k] : *m.responses) {
+    total += k;
+    if (k > 0) parts += (parts.empty() ? "" : ", ") + task + " " + std::to_string(k);
+  }
+  o << "  responses          " << total << " (" << parts << ")\n";
+  o << "  simulated time     " << std::setprecision(1) << m.duration_s / 60.0 << " min";
+  if (m.realignments > 0) o << ", " << m.realignments << " realignments";
+  o << "\n";
+  for (const std::string& w : m.summary.warnings) o << "  warning: " << w << "\n";
+  o << "wrote\n  " << dir << "/maps.json\n";
+  for (const std::string& img : images) o << "  " << img << "\n";
+  o << "  " << dir << "/session.sqlite (session log)\n";
+  std::cout << o.str();
+}
+
+int run_screen(const ScreenArgs& a) {
+  if (a.observer != "simulated") {
+    if (a.observer == "simulated-through-display" || a.observer == "human") {
+      return bad_input("--observer " + a.observer + ": needs the display layer of issue 6, not built yet; use --observer simulated");
+    }
+    return bad_input("--observer: must be simulated, simulated-through-display or human (got \"" + a.observer + "\")");
+  }
+  if (a.display != "none") {
+    if (a.display == "offscreen" || a.display == "window") {
+      return bad_input("--display " + a.display + ": the presenters of issue 6 are not built yet; use --display none");
+    }
+    return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
+  }
+
+  std::string dir;
+  Prototype proto;
+  Eye eye;
+  SessionOptions options;
+  std::unique_ptr<SessionLog> log;
+  std::vector<LoggedTrial> logged;
+
+  if (!a.resume.empty()) {
+    // Everything comes from the log: the options, the prototype, the eye.
+    dir = a.resume;
+    auto opened = SessionLog::open(dir + "/session.sqlite");
+    if (!opened.ok()) return bad_input("--resume: " + opened.error().message);
+    log = std::move(opened.value());
+    const SessionRecord& r = log->record();
+    auto o = options_from_json(nlohmann::json::parse(r.options_json, nullptr, false));
+    if (!o.ok()) return bad_input(o.error().message);
+    options = o.value();
+    auto p = parse_prototype_toml(r.prototype_toml, dir + "/session.sqlite (prototype)");
+    if (!p.ok()) return bad_input(p.error().message);
+    proto = p.value();
+    auto e = parse_eye_toml(r.eye_toml, r.eye_label, r.eye_base_dir);
+    if (!e.ok()) return bad_input(e.error().message);
+    eye = e.value();
+    auto t = log->trials();
+    if (!t.ok()) return bad_input(t.error().message);
+    logged = t.value();
+  } else {
+    auto p = load_prototype(a.prototype);
+    if (!p.ok()) return bad_input(p.error().message);
+    proto = p.value();
+    if (a.eye.empty()) {
+      eye = default_eye();
+    } else {
+      auto e = load_eye_file(a.eye);
+      if (!e.ok()) return bad_input(e.error().message);
+      eye = e.value();
+    }
+    options.strategy = a.strategy;
+    options.seed = a.seed;
+    if (!a.maps.empty()) {
+      auto maps = parse_map_kinds(a.maps);
+      if (!maps.ok()) return bad_input(maps.error().message);
+      options.maps = maps.value();
+    } else {
+      options.maps = measurable_maps(proto);
+    }
+    options.opacity_criterion = a.criterion;
+    if (a.max_responses > 0) options.max_responses = a.max_responses;
+    options.screen = a.screen;
+    options.scan_points = a.scan_points;
+    options.scan_dwell_s = a.scan_dwell_s;
+    if (Status s = options.validate(proto); !s.ok()) return bad_input(s.error().message);
+
+    dir = a.out.empty() ? "catra-out/" + eye.name + "-" + proto.name + "-" + options.strategy + "-seed" +
+                              std::to_string(options.seed)
+                        : a.out;
+    const std::string log_path = dir + "/session.sqlite";
+    if (std::filesystem::exists(log_path)) {
+      if (!a.force) {
+        return bad_input("--out " + dir + ": already holds a session; continue it with --resume " + dir +
+                         ", or replace it with --force");
+      }
+      for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm", "/maps.json"}) {
+        std::filesystem::remove(dir + f);
+      }
+      std::filesystem::remove_all(dir + "/images");
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return bad_input("--out " + dir + ": cannot create the folder: " + ec.message());
+    SessionRecord r;
+    r.options_json = options_to_json(options).dump();
+    r.seed = options.seed;
+    r.prototype_name = proto.name;
+    r.prototype_toml = prototype_to_toml(proto);
+    r.eye_label = eye.source_label;
+    r.eye_toml = eye.source_text;
+    r.eye_base_dir = a.eye.empty() ? "." : std::filesystem::absolute(std::filesystem::path(a.eye).parent_path()).string();
+    r.observer = a.observer;
+    r.software_version = kSoftwareVersion;
+    auto created = SessionLog::create(log_path, r);
+    if (!created.ok()) return bad_input(created.error().message);
+    log = std::move(created.value());
+  }
+
+  auto strategy = make_strategy(proto, options);
+  if (!strategy.ok()) return bad_input(strategy.error().message);
+  DirectDisplay display(proto);
+  StandardObserver observer(eye, proto, options.seed);
+  SessionRunner runner(*strategy.value(), display, observer, *log, options);
+  if (Status s = runner.replay(logged); !s.ok()) return bad_input("--resume: " + s.error().message);
+
+  // Progress on a terminal only: quiet when piped or in CI.
+  const bool show_progress = !a.quiet && ::isatty(STDERR_FILENO);
+  auto progress = [&](const SessionProgress& p) {
+    if (show_progress && p.responses % 25 == 0) {
+      std::fprintf(stderr, "\r  %d responses, %.1f simulated min ", p.responses, p.session_time_s / 60.0);
+    }
+  };
+  auto result = runner.run(progress, a.pace_ms);
+  if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+  if (!result.ok()) {
+    std::cerr << "catra screen: " << result.error().message << "\n";
+    return kExitFailure;
+  }
+  MapSet maps = result.value().maps;
+  maps.eye = eye.name;
+  if (Status s = write_maps_file(maps, dir + "/maps.json"); !s.ok()) {
+    std::cerr << "catra screen: " << s.error().message << "\n";
+    return kExitFailure;
+  }
+  std::vector<std::string> images;
+  std::error_code ec;
+  std::filesystem::create_directories(dir + "/images", ec);
+  if (Status s = write_map_images(maps, dir + "/images", &images); !s.ok()) {
+    std::cerr << "catra screen: " << s.error().message << "\n";
+    return kExitFailure;
+  }
+  if (!a.quiet) {
+    if (result.value().replayed > 0) {
+      std::cout << "resumed after " << result.value().replayed << " logged responses\n";
+    }
+    print_summary(maps, dir, images, result.value().stop_reason);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+CommandRun add_screen_command(CLI::App& app) {
+  auto a = std::make_shared<ScreenArgs>();
+  CLI::App* cmd = app.add_subcommand("screen", "Run one screening session (simulated person by default) and write its "
+                                               "maps, map images and session log");
+  cmd->add_option("--observer", a->observer, "simulated | simulated-through-display | human")->capture_default_str();
+  cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
+  cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
+  cmd->add_option("--strategy", a->strategy, "paper (the paper's hierarchical method)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session")->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder (default: catra-out/EYE-PROTOTYPE-STRATEGY-seedN)");
+  cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log");
+  cmd->add_option("--max-responses", a->max_responses, "Stop after this many responses");
+  cmd->add_flag("--screen", a->screen, "Stop as soon as cataract_present is decided");
+  cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
+  cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
+  cmd->add_option("--display", a->display, "none | offscreen | window")->capture_default_str();
+  cmd->add_option("--scan-points", a->scan_points, "paper: scan an even subset of about N cells and interpolate (0: every cell)")->capture_default_str();
+  cmd->add_option("--scan-dwell", a->scan_dwell_s, "Seconds an automatic scan position stays up")->capture_default_str();
+  cmd->add_option("--pace-ms", a->pace_ms, "Wait this many ms before each stimulus (pacing)")->capture_default_str();
+  cmd->add_flag("--force", a->force, "Replace a session already in --out");
+  cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
+  return [a]() { return run_screen(*a); };
+}
+
+}  // namespace catra

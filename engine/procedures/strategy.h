@@ -1,0 +1,62 @@
+// The ask/tell interface every strategy implements (architecture.md, "Adding a
+// part"), and the options a session gives it.
+//
+// A strategy is a pure function of its options and the trials it was told:
+// `next()` depends on nothing else, so replaying a session's logged trials
+// rebuilds its state exactly (resume).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/core/map_set.h"
+#include "engine/core/stimulus.h"
+#include "engine/optics/prototype.h"
+
+namespace catra {
+
+enum class MapKind { kOpacity, kAttenuation, kPsf, kContrast };
+const char* map_kind_name(MapKind kind);
+// Parses "opacity,attenuation,psf,contrast"; an Error names the bad entry.
+Result<std::set<MapKind>> parse_map_kinds(const std::string& list);
+// The maps a prototype can measure.
+std::set<MapKind> measurable_maps(const Prototype& prototype);
+
+struct SessionOptions {
+  std::string strategy = "paper";
+  std::uint64_t seed = 1;
+  std::set<MapKind> maps;                 // empty: all the prototype can measure
+  double opacity_criterion = 0.2;
+  std::optional<int> max_responses;
+  bool screen = false;                    // stop once cataract_present is decided
+  int scan_points = 0;                    // paper: 0 scans every cell, N an even subset
+  double scan_dwell_s = 0.5;              // automatic scan: time a position stays up
+  double slow_scan_dwell_s = 1.0;         // the slowed, confirming scan (the paper's Fig. 4c)
+  int contrast_orientations = 4;
+
+  // Checks ranges; messages name the option.
+  Status validate(const Prototype& prototype) const;
+};
+
+class Strategy {
+ public:
+  virtual ~Strategy() = default;
+  // The next question, or nothing when the strategy has finished.
+  virtual std::optional<Stimulus> next() = 0;
+  // The trial as it happened: what was presented and what was answered.
+  virtual void tell(const Trial& trial) = 0;
+  // The maps as estimated so far (valid at any point, complete at the end).
+  // Response counts, duration and timing are filled by the session.
+  virtual MapSet maps() const = 0;
+};
+
+// The registry: one entry per strategy.
+std::vector<std::string> strategy_names();
+Result<std::unique_ptr<Strategy>> make_strategy(const Prototype& prototype, const SessionOptions& options);
+
+}  // namespace catra

@@ -1,0 +1,45 @@
+#include "engine/session/options_json.h"
+
+namespace catra {
+
+nlohmann::ordered_json options_to_json(const SessionOptions& o) {
+  nlohmann::ordered_json j;
+  j["strategy"] = o.strategy;
+  j["seed"] = o.seed;
+  std::vector<std::string> maps;
+  for (MapKind m : o.maps) maps.push_back(map_kind_name(m));
+  j["maps"] = maps;
+  j["opacity_criterion"] = o.opacity_criterion;
+  j["max_responses"] = o.max_responses ? nlohmann::ordered_json(*o.max_responses) : nlohmann::ordered_json(nullptr);
+  j["screen"] = o.screen;
+  j["scan_points"] = o.scan_points;
+  j["scan_dwell_s"] = o.scan_dwell_s;
+  j["slow_scan_dwell_s"] = o.slow_scan_dwell_s;
+  j["contrast_orientations"] = o.contrast_orientations;
+  return j;
+}
+
+Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
+  SessionOptions o;
+  o.strategy = j.at("strategy").get<std::string>();
+  o.seed = j.at("seed").get<std::uint64_t>();
+  std::string list;
+  for (const auto& m : j.at("maps")) list += (list.empty() ? "" : ",") + m.get<std::string>();
+  if (!list.empty()) {
+    auto maps = parse_map_kinds(list);
+    CATRA_TRY(maps);
+    o.maps = maps.value();
+  }
+  o.opacity_criterion = j.at("opacity_criterion").get<double>();
+  if (!j.at("max_responses").is_null()) o.max_responses = j.at("max_responses").get<int>();
+  o.screen = j.at("screen").get<bool>();
+  o.scan_points = j.at("scan_points").get<int>();
+  o.scan_dwell_s = j.at("scan_dwell_s").get<double>();
+  o.slow_scan_dwell_s = j.at("slow_scan_dwell_s").get<double>();
+  o.contrast_orientations = j.at("contrast_orientations").get<int>();
+  return o;
+} catch (const nlohmann::json::exception& e) {
+  return Error{std::string("session log: malformed options (") + e.what() + ")"};
+}
+
+}  // namespace catra

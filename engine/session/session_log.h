@@ -1,0 +1,72 @@
+// The session log (architecture.md: "the source of truth"): one SQLite file
+// per session holding the options, seed, prototype, eye and software version,
+// a schema version, and one row per response. Each row is committed (WAL,
+// synchronous=FULL) before `append` returns, so the next stimulus is never
+// shown before the last answer is safe on disk, and a session killed at any
+// moment, even by SIGKILL, loses nothing it had answered.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/core/stimulus.h"
+
+struct sqlite3;
+
+namespace catra {
+
+inline constexpr int kSessionLogSchemaVersion = 1;
+
+// What the log records of how a session was set up; enough to rebuild it.
+struct SessionRecord {
+  std::string options_json;    // SessionOptions as JSON
+  std::uint64_t seed = 0;
+  std::string prototype_name;
+  std::string prototype_toml;  // the whole prototype, as a prototype file
+  std::string eye_label;       // the eye file's path, or "built-in default eye"
+  std::string eye_toml;        // the eye file's text
+  std::string eye_base_dir;    // where its images are resolved
+  std::string observer;        // "simulated", ...
+  std::string software_version;
+  int schema_version = kSessionLogSchemaVersion;
+};
+
+struct LoggedTrial {
+  Trial trial;
+  double planner_ms = 0.0;  // wall time the strategy took to choose it (not replayed)
+};
+
+class SessionLog {
+ public:
+  ~SessionLog();
+  SessionLog(const SessionLog&) = delete;
+  SessionLog& operator=(const SessionLog&) = delete;
+
+  // Creates a new log; fails if the file exists.
+  static Result<std::unique_ptr<SessionLog>> create(const std::string& path, const SessionRecord& record);
+  // Opens an existing log for resuming; checks its schema version.
+  static Result<std::unique_ptr<SessionLog>> open(const std::string& path);
+
+  const SessionRecord& record() const { return record_; }
+  Result<std::vector<LoggedTrial>> trials() const;
+  // Appends and commits one trial; its index must be the next one.
+  Status append(const Trial& trial, double planner_ms);
+  // Marks the session finished (a row in `meta`); a finished session cannot be resumed.
+  Status mark_finished(const std::string& reason);
+  Result<bool> finished() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  SessionLog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  Status exec(const std::string& sql);
+  Error sql_error(const std::string& what) const;
+  Status read_record();
+
+  sqlite3* db_;
+  std::string path_;
+  SessionRecord record_;
+};
+
+}  // namespace catra
