@@ -18,13 +18,13 @@ CommandRun add_truth_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("truth", "Write the truth maps of an eye on a prototype (eye-model.md section 5) "
                                               "as JSON in the maps.json schema, every sd 0");
-  cmd->add_option("--eye", args->eye, "Eye file (TOML, eye-model.md section 2)")->required();
+  cmd->add_option("--eye", args->eye, "Eye file (TOML, eye-model.md section 2; default: the built-in default eye)");
   cmd->add_option("--prototype", args->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
   cmd->add_option("--out", args->out, "Output JSON file")->required();
   cmd->add_option("--opacity-criterion", args->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--images", args->images, "Also write map images (PNG and EXR) into this folder");
   return [args]() {
-    auto eye = load_eye_file(args->eye);
+    Result<Eye> eye = args->eye.empty() ? Result<Eye>(default_eye()) : load_eye_file(args->eye);
     if (!eye.ok()) {
       std::cerr << "catra truth: " << eye.error().message << "\n";
       return kExitBadInput;

@@ -11,7 +11,7 @@ packages=(
   libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   libglfw3-dev libfftw3-dev
-  gnuplot-nox fonts-dejavu-core
+  gnuplot-nox fonts-dejavu-core python3
 )
 
 missing=()

@@ -1,1 +1,25 @@
+# All GoogleTest files under tests/ (mirroring the source tree) build into one
+# executable; ctest sees each test by name.
+include(GoogleTest)
+file(GLOB_RECURSE CATRA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(catra_tests ${CATRA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+target_include_directories(catra_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(catra_tests PRIVATE
+  catra_engine_session catra_engine_maps catra_engine_procedures catra_observers catra_display catra_planner
+  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json SQLite::SQLite3 GTest::gtest_main)
+target_compile_options(catra_tests PRIVATE ${CATRA_WARNINGS})
+target_compile_definitions(catra_tests PRIVATE
+  CATRA_BINARY="$<TARGET_FILE:catra>"
+  CATRA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+add_dependencies(catra_tests catra)
+gtest_discover_tests(catra_tests DISCOVERY_TIMEOUT 60)
 
+# An independent implementation of the truth maps, written from the spec
+# alone in Python, against `catra truth` on random eyes.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME independent_truth_reference
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent/compare_truth.py
+                   --catra $<TARGET_FILE:catra> --seed 20261214 --count 6
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/independent_work)
+endif()

@@ -58,12 +58,22 @@ def ref_job(eye_path, proto, out, polyline_exact=True):
     doc = tr.truth_maps(eye, proto, raw=raw)
     if out:
         tr.write_json(doc, out)
-    rawk = {(round(x, 6), round(y, 6)): v for (x, y), v in raw.items()}
+    pitch = doc["grid"]["pitch_mm"]
+    rawk = {(int(round(x / pitch)), int(round(y / pitch))): v for (x, y), v in raw.items()}
     return doc, rawk, time.time() - t0
 
 
-def key(c):
-    return (round(float(c["x_mm"]), 6), round(float(c["y_mm"]), 6))
+def key(c, pitch):
+    """Lattice index (i, j) of a cell; None if (x_mm, y_mm) is more than 1e-6 mm
+    off the lattice.  (Matching by the centre rounded to 1e-6 is the same thing
+    except that it is fragile where i * pitch ends in a 5 at the 7th decimal.)"""
+    x = float(c["x_mm"])
+    y = float(c["y_mm"])
+    i = int(round(x / pitch))
+    j = int(round(y / pitch))
+    if abs(x - i * pitch) > 1e-6 or abs(y - j * pitch) > 1e-6:
+        return None
+    return (i, j)
 
 
 def _mean(c, k):
@@ -97,75 +107,87 @@ def compare(ref, rawk, cat, eye, proto):
     scale = (1.0 - eye["c"] / eye["fe"]) / (1.0 - tr.DEFAULT_C / tr.DEFAULT_FE)
 
     def is_tie(k):
-        return abs(math.hypot(k[0] * scale, k[1] * scale) - eye["pupil"]) <= TIE_MM
+        return abs(math.hypot(k[0] * pitch * scale, k[1] * pitch * scale) - eye["pupil"]) <= TIE_MM
 
-    rc = {key(c): c for c in ref["cells"]}
+    def xy(k):
+        return (k[0] * pitch, k[1] * pitch)
+
+    rc = {key(c, pitch): c for c in ref["cells"]}
     cc = {}
+    offlattice = []
     for c in cat.get("cells", []):
-        k = key(c)
+        k = key(c, pitch)
+        if k is None:
+            offlattice.append((c.get("x_mm"), c.get("y_mm")))
+            continue
         if k in cc:
             fails.append("duplicate cell %r" % (k,))
         cc[k] = c
     missing = [k for k in rc if k not in cc and not is_tie(k)]
     extra = [k for k in cc if k not in rc and not is_tie(k)]
+    if offlattice:
+        fails.append("%d cells off the lattice (i, j) * pitch, e.g. %r" % (len(offlattice), offlattice[:3]))
     if missing:
-        fails.append("%d cells missing from catra, e.g. %r" % (len(missing), sorted(missing)[:3]))
+        fails.append("%d cells missing from catra, e.g. %s" % (len(missing), ", ".join(
+            "(%.6f, %.6f)" % xy(k) for k in sorted(missing)[:3])))
     if extra:
-        fails.append("%d extra cells in catra, e.g. %r" % (len(extra), sorted(extra)[:3]))
+        fails.append("%d extra cells in catra, e.g. %s" % (len(extra), ", ".join(
+            "(%.6f, %.6f)" % xy(k) for k in sorted(extra)[:3])))
 
     bad = {"a": [], "b": [], "s": [], "c": [], "keys": [], "op": [], "sd": []}
     c0 = eye["c0"]
     for k in sorted(set(rc) & set(cc)):
+        kxy = xy(k)
         r = rc[k]
         c = cc[k]
         T, S, _ = rawk[k]
         st["n"] += 1
         for m in ("attenuation", "psf_beta", "psf_sigma_deg", "contrast_threshold"):
             if m in c and (not isinstance(c[m], dict) or c[m].get("sd") != 0):
-                bad["sd"].append((k, m, c[m]))
+                bad["sd"].append((kxy, m, c[m]))
         ar, ac = _mean(r, "attenuation"), _mean(c, "attenuation")
         if ac is None or _mean(c, "psf_sigma_deg") is None or _mean(c, "contrast_threshold") is None:
-            bad["keys"].append((k, "attenuation/psf_sigma_deg/contrast_threshold missing"))
+            bad["keys"].append((kxy, "attenuation/psf_sigma_deg/contrast_threshold missing"))
             continue
         da = abs(ar - ac)
         st["da"] = max(st["da"], da)
         if da > TOL_A:
-            bad["a"].append((da, k, ar, ac))
+            bad["a"].append((da, kxy, ar, ac))
         br, bc = _mean(r, "psf_beta"), _mean(c, "psf_beta")
         if (br is None) != (bc is None):
             if T + S >= 1e-6:
-                bad["keys"].append((k, "psf_beta %s in catra, T+S=%.3g" % (
+                bad["keys"].append((kxy, "psf_beta %s in catra, T+S=%.3g" % (
                     "missing" if bc is None else "present", T + S)))
         elif br is not None:
             db = abs(br - bc)
             st["db"] = max(st["db"], db)
             tol = max(TOL_BETA, 0.004 / (T + S))
             if db > tol:
-                bad["b"].append((db, k, br, bc, tol))
+                bad["b"].append((db, kxy, br, bc, tol))
         sr, sc = _mean(r, "psf_sigma_deg"), _mean(c, "psf_sigma_deg")
         if sr > SIG_MIN:
             ds = abs(sc - sr) / sr
             st["ds"] = max(st["ds"], ds)
             tol = TOL_SIG_REL + (0.002 / S if S > 0 else 1.0)
             if ds > tol:
-                bad["s"].append((ds, k, sr, sc, tol))
+                bad["s"].append((ds, kxy, sr, sc, tol))
         cv = _mean(c, "contrast_threshold")
         if bc is not None:
             want = 1.0 if bc >= 1.0 else min(1.0, c0 / (1.0 - bc))
             dc = abs(cv - want)
             st["dc"] = max(st["dc"], dc)
             if dc > 1e-4 * max(1.0, want):
-                bad["c"].append((dc, k, want, cv))
+                bad["c"].append((dc, kxy, want, cv))
         elif abs(cv - 1.0) > 1e-9:
-            notes.append("cell %r: no beta (T+S=0), contrast %r (reference: 1)" % (k, cv))
+            notes.append("cell %r: no beta (T+S=0), contrast %r (reference: 1)" % (kxy, cv))
         po = c.get("p_opaque")
         if not isinstance(po, (int, float)) or po not in (0, 1):
-            bad["op"].append((k, "p_opaque %r not 0/1" % (po,)))
+            bad["op"].append((kxy, "p_opaque %r not 0/1" % (po,)))
         else:
             if abs(ac - tr.OPACITY_CRITERION) > 1e-9 and po != (1 if ac >= tr.OPACITY_CRITERION else 0):
-                bad["op"].append((k, "p_opaque %r but catra a=%.6f" % (po, ac)))
+                bad["op"].append((kxy, "p_opaque %r but catra a=%.6f" % (po, ac)))
             if po != r["p_opaque"] and abs(ar - tr.OPACITY_CRITERION) > TOL_A:
-                bad["op"].append((k, "p_opaque %r, reference %r (a_ref=%.4f)" % (po, r["p_opaque"], ar)))
+                bad["op"].append((kxy, "p_opaque %r, reference %r (a_ref=%.4f)" % (po, r["p_opaque"], ar)))
 
     if bad["a"]:
         w = sorted(bad["a"], reverse=True)[:3]
@@ -193,7 +215,7 @@ def compare(ref, rawk, cat, eye, proto):
 
     # summary consistency with catra's own cells
     sm = cat.get("summary", {})
-    op = [k for k, c in cc.items() if c.get("p_opaque") == 1]
+    op = [xy(k) for k, c in cc.items() if c.get("p_opaque") == 1]
     area = len(op) * pitch * pitch
     got_area = sm.get("opacity_area_mm2")
     if not isinstance(got_area, (int, float)) or abs(got_area - area) > 1e-6 * max(1.0, area):

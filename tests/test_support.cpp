@@ -1,0 +1,54 @@
+#include "tests/test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace catra::test {
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("catra-test-" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string eye_path(const std::string& name) { return std::string(CATRA_TEST_DATA) + "/eyes/" + name + ".toml"; }
+
+std::string write_text(const std::string& path, const std::string& text) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+RunResult run_catra(const std::string& args) {
+  static int counter = 0;
+  const std::string errfile = (std::filesystem::temp_directory_path() /
+                               ("catra-test-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
+                                  .string();
+  const std::string cmd = std::string(CATRA_BINARY) + " " + args + " 2>" + errfile;
+  RunResult r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = read_text(errfile);
+  std::filesystem::remove(errfile);
+  return r;
+}
+
+}  // namespace catra::test

@@ -1,0 +1,25 @@
+// Helpers shared by the tests: temporary folders, running the catra binary,
+// the example eyes under tests/golden/eyes.
+#pragma once
+
+#include <string>
+
+namespace catra::test {
+
+// A fresh, empty folder under the system temp dir, named after the test.
+std::string temp_dir(const std::string& name);
+// Path of an example eye file, e.g. eye_path("e2-nuclear").
+std::string eye_path(const std::string& name);
+// Writes text to a file (creating folders); returns the path.
+std::string write_text(const std::string& path, const std::string& text);
+std::string read_text(const std::string& path);
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs `catra ARGS` (ARGS already shell-quoted) and collects its output.
+RunResult run_catra(const std::string& args);
+
+}  // namespace catra::test
