@@ -6,8 +6,10 @@
 Generates K random eyes (random_eyes.py) under DIR/eyes, runs
 `catra truth --eye E --prototype P --out DIR/catra/E-P.json` for P = phone and
 dual_lcd (and dlp_mask for pupils <= 1.2 mm) and the reference
-(truth_reference.py, written to DIR/ref/E-P.json), matches cells by
-(x_mm, y_mm) rounded to 1e-6 and checks, per eye/prototype pair:
+(truth_reference.py, written to DIR/ref/E-P.json), matches cells by their
+lattice index (x_mm, y_mm) / pitch (centres must lie within 1e-6 mm of the
+lattice; plain rounding of x_mm to 1e-6 splits ties like 9 * 0.1380625) and
+checks, per eye/prototype pair:
 
 - header: schema, prototype, eye name; grid pitch and beam radius (1e-9);
   pupil_radius_mm equal to the eye's, every sd 0;
