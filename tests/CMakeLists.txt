@@ -23,3 +23,8 @@ if(Python3_FOUND)
                    --catra $<TARGET_FILE:catra> --seed 20261214 --count 6
                    --work ${CMAKE_CURRENT_BINARY_DIR}/independent_work)
 endif()
+
+# Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
+add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)
+target_link_libraries(catra_bench PRIVATE catra_engine_session catra_observers catra_display benchmark::benchmark)
+target_compile_options(catra_bench PRIVATE ${CATRA_WARNINGS})

@@ -114,6 +114,11 @@ void PaperStrategy::after_slow_scan() {
   for (const Cell& c : scan_cells_) {
     if (marked_.count(c)) marked_order_.push_back(c);
   }
+  if (options_.screen) {
+    // Screening: the slowed scan decides cataract_present; nothing to match.
+    phase_ = Phase::kDone;
+    return;
+  }
   // Reference: the clear scanned cell farthest from every mark.
   double best = -1.0;
   for (const Cell& c : scan_cells_) {
@@ -366,8 +371,10 @@ MapSet PaperStrategy::maps() const {
     } else {
       auto it = results_.find(c);
       const CellResult* res = it == results_.end() ? nullptr : &it->second;
+      // A mark without a match (screening, or a session cut short) says the
+      // dot faded: attenuation about the fading threshold, loosely known.
       n.a = (res && res->attenuation) ? *res->attenuation : Estimate{0.3, 0.2};
-      n.opaque = n.a.mean >= crit ? 1.0 : 0.0;
+      n.opaque = (res && res->attenuation) ? (n.a.mean >= crit ? 1.0 : 0.0) : 1.0;
       n.beta = (res && res->beta) ? *res->beta : Estimate{n.a.mean, 0.3};
       n.sigma = (res && res->sigma_deg) ? *res->sigma_deg : Estimate{1.0, 1.0};
       if (res && res->contrast) {
@@ -463,6 +470,14 @@ MapSet PaperStrategy::maps() const {
     m.summary.warnings.push_back(
         "no clear reference region: every scanned cell faded, so attenuation is relative to the centre cell, "
         "not absolute");
+  } else if (scan_done && !scan_cells_.empty() && marked_.size() * 2 > scan_cells_.size()) {
+    // Most of the lens faded: the "clear" reference is most likely a cell the
+    // person happened to pass, inside the same cataract (the paper's warning
+    // about relative matching on a uniform cataract).
+    m.summary.warnings.push_back("no clear reference region: " +
+                                 std::to_string(100 * marked_.size() / scan_cells_.size()) +
+                                 "% of the scanned lens faded, so the reference may itself be opaque and "
+                                 "attenuation is relative to it, not absolute");
   }
   int wide = 0;
   for (const auto& [cell, res] : results_) wide += res.halo_wider_than_fovea;

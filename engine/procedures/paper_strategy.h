@@ -27,7 +27,13 @@
 //    compares the raw beams; without this the Stiles-Crawford fall-off at a
 //    reference near the pupil edge would hide a central cataract entirely.
 //  - A cell is opaque when it was marked in the slowed scan and its matched
-//    attenuation reaches the opacity criterion.
+//    attenuation reaches the opacity criterion (a marked cell not yet matched
+//    counts as opaque).
+//  - With `screen`, the session ends after the slowed scan: the marks decide
+//    cataract_present, and nothing is matched.
+//  - The pupil radius is reported in the device's nominal lens frame (the
+//    only one it knows); for an eye with the default c and f_e it is the
+//    eye's own.
 #pragma once
 
 #include <map>

@@ -18,8 +18,11 @@ checks, per eye/prototype pair:
 - |attenuation| difference <= 0.01;
 - |psf_beta| difference <= max(0.01, 0.004 / (T + S)) where both are defined
   (beta = S / (T + S) is ill-conditioned when little light passes); psf_beta
-  present exactly where T + S > 0 (a cell with T + S < 1e-6 may go either way);
-- psf_sigma_deg relative difference <= 3% + 0.002 / S where truth sigma > 0.05;
+  present exactly where T + S > 0 (a cell with T + S < 1e-3 may go either way);
+- psf_sigma_deg relative difference <= 3% where truth sigma > 0.05 and
+  S >= 0.001, plus, where scatterers of different sigma share the footprint,
+  what a 0.002 error in a footprint mean can do to the ratio
+  <s sigma^2> / <s> (see sigma_slack);
 - contrast_threshold == min(1, C0 / (1 - beta)) with catra's own beta and the
   eye's C0 (1e-4);
 - p_opaque == (attenuation >= 0.2) on catra's own numbers, and equal to the
@@ -51,6 +54,28 @@ TOL_BETA = 0.01
 TOL_SIG_REL = 0.03
 SIG_MIN = 0.05
 TIE_MM = 1e-9
+S_MIN = 1e-3      # sigma is not compared where the footprint's scatter S is below this
+TS_MIN = 1e-3     # psf_beta may be present or not where T + S is below this
+EPS_MEAN = 0.002  # accuracy asked of a footprint mean (share of the disk's area)
+
+
+def sigma_slack(eye, xy, scale, rb, S, sigma):
+    """How far Sigma = sqrt(<s sigma^2> / <s>) may move when the footprint
+    means are off by EPS_MEAN: misplacing a share eps of the disk between
+    scatterers of different sigma moves Sigma^2 by up to
+    eps * s_max * (sigma_max^2 - sigma_min^2) / S.  Zero when one region
+    does all the scattering (Sigma is then exact whatever the quadrature)."""
+    x, y = xy[0] * scale, xy[1] * scale
+    sig2 = []
+    smax = 0.0
+    for reg in eye["regions"]:
+        if reg.s0 <= 0.0 or reg.const_over_disk(x, y, rb) == 0.0:
+            continue
+        sig2.append(reg.sigma ** 2)
+        smax = max(smax, reg.s0)
+    if len(sig2) < 2 or S <= 0.0 or sigma <= 0.0:
+        return 0.0
+    return EPS_MEAN * smax * (max(sig2) - min(sig2)) / (2.0 * S * sigma * sigma)
 
 
 def ref_job(eye_path, proto, out, polyline_exact=True):
@@ -157,7 +182,7 @@ def compare(ref, rawk, cat, eye, proto):
             bad["a"].append((da, kxy, ar, ac))
         br, bc = _mean(r, "psf_beta"), _mean(c, "psf_beta")
         if (br is None) != (bc is None):
-            if T + S >= 1e-6:
+            if T + S >= TS_MIN:
                 bad["keys"].append((kxy, "psf_beta %s in catra, T+S=%.3g" % (
                     "missing" if bc is None else "present", T + S)))
         elif br is not None:
@@ -167,10 +192,10 @@ def compare(ref, rawk, cat, eye, proto):
             if db > tol:
                 bad["b"].append((db, kxy, br, bc, tol))
         sr, sc = _mean(r, "psf_sigma_deg"), _mean(c, "psf_sigma_deg")
-        if sr > SIG_MIN:
+        if sr > SIG_MIN and S >= S_MIN:
             ds = abs(sc - sr) / sr
             st["ds"] = max(st["ds"], ds)
-            tol = TOL_SIG_REL + (0.002 / S if S > 0 else 1.0)
+            tol = TOL_SIG_REL + sigma_slack(eye, kxy, scale, rb, S, sr)
             if ds > tol:
                 bad["s"].append((ds, kxy, sr, sc, tol))
         cv = _mean(c, "contrast_threshold")

@@ -1,0 +1,247 @@
+// The command line (session-output.md, "The command line"): the real `catra`
+// binary, its exit codes (0 success, 2 bad input) and its messages.
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_support.h"
+
+namespace catra {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_catra;
+
+// Single-quoted for the shell (the paths here hold no quote).
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+// An eye file whose only fault is a transmission above 1.
+std::string write_bad_eye(const std::string& dir) {
+  return test::write_text(dir + "/bad-eye.toml",
+                          "name = \"bad\"\n[optics]\npupil_radius_mm = 2.0\n[[opacity]]\nshape = \"uniform\"\n"
+                          "transmission = 1.7\n");
+}
+
+TEST(Cli, ScreenWithBadEyeNamesFileAndKey) {
+  const std::string dir = test::temp_dir("cli-screen-bad-eye");
+  const std::string eye = write_bad_eye(dir);
+  auto r = run_catra("screen --eye " + q(eye) + " --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, eye)) << r.err;
+  EXPECT_TRUE(contains(r.err, "opacity[0].transmission")) << r.err;
+  EXPECT_TRUE(contains(r.err, "must be in [0, 1]")) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScreenWithMissingEyeFileExits2) {
+  const std::string dir = test::temp_dir("cli-screen-missing-eye");
+  auto r = run_catra("screen --eye " + q(dir + "/nope.toml") + " --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, dir + "/nope.toml")) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TruthWithBadEyeExits2) {
+  const std::string dir = test::temp_dir("cli-truth-bad-eye");
+  const std::string eye = write_bad_eye(dir);
+  auto r = run_catra("truth --eye " + q(eye) + " --prototype phone --out " + q(dir + "/truth.json"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, eye)) << r.err;
+  EXPECT_TRUE(contains(r.err, "opacity[0].transmission")) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/truth.json"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TruthWithBadPrototypeExits2) {
+  const std::string dir = test::temp_dir("cli-truth-bad-prototype");
+  auto r = run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --prototype no_such_prototype --out " +
+                     q(dir + "/truth.json"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "no_such_prototype")) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, PinholeMaskCannotDrawThePsfPattern) {
+  const std::string dir = test::temp_dir("cli-phone-psf");
+  auto r = run_catra("screen --prototype phone --maps psf --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "pinhole mask")) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot draw the PSF model pattern")) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, PinholeMaskCannotDrawTheLandoltC) {
+  const std::string dir = test::temp_dir("cli-dlp-contrast");
+  auto r = run_catra("screen --prototype dlp_mask --maps opacity,contrast --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "Landolt C")) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, UnknownMapExits2) {
+  const std::string dir = test::temp_dir("cli-maps-nonsense");
+  auto r = run_catra("screen --maps nonsense --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--maps")) << r.err;
+  EXPECT_TRUE(contains(r.err, "nonsense")) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, UnknownOptionExits2) {
+  auto r = run_catra("screen --no-such-option 3");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--no-such-option")) << r.err;
+  auto t = run_catra("truth --out /dev/null --bogus");
+  EXPECT_EQ(t.exit_code, 2) << t.err;
+  EXPECT_TRUE(contains(t.err, "--bogus")) << t.err;
+}
+
+TEST(Cli, UnknownStrategyExits2) {
+  const std::string dir = test::temp_dir("cli-strategy-nonsense");
+  auto r = run_catra("screen --strategy nonsense --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--strategy")) << r.err;
+  EXPECT_TRUE(contains(r.err, "nonsense")) << r.err;
+  fs::remove_all(dir);
+}
+
+// Bad input writes nothing (session-output.md: "Nothing is written half"): a
+// refused strategy leaves no session behind to block the corrected command.
+TEST(Cli, UnknownStrategyLeavesNoSessionBehind) {
+  const std::string dir = test::temp_dir("cli-strategy-nothing-written");
+  const std::string out = dir + "/out";
+  auto r = run_catra("screen --strategy nonsense --eye " + q(test::eye_path("e1-healthy")) + " --out " + q(out) +
+                     " --quiet");
+  ASSERT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/session.sqlite"));
+  auto again = run_catra("screen --strategy paper --eye " + q(test::eye_path("e1-healthy")) + " --out " + q(out) +
+                         " --max-responses 30 --quiet");
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScoreWithMissingFileExits2) {
+  const std::string dir = test::temp_dir("cli-score-missing");
+  const std::string truth = dir + "/truth.json";
+  ASSERT_EQ(run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --out " + q(truth)).exit_code, 0);
+  auto r = run_catra("score --maps " + q(dir + "/no-maps.json") + " --truth " + q(truth));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, dir + "/no-maps.json")) << r.err;
+  auto t = run_catra("score --maps " + q(truth) + " --truth " + q(dir + "/no-truth.json"));
+  EXPECT_EQ(t.exit_code, 2) << t.err;
+  EXPECT_TRUE(contains(t.err, dir + "/no-truth.json")) << t.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScoreWithoutItsRequiredOptionsExits2) {
+  auto r = run_catra("score");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--maps")) << r.err;
+}
+
+TEST(Cli, ScreenHelpListsItsOptions) {
+  auto r = run_catra("screen --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* opt : {"--observer", "--eye", "--prototype", "--strategy", "--seed", "--out", "--resume",
+                          "--max-responses", "--screen", "--maps", "--opacity-criterion", "--display", "--force"}) {
+    EXPECT_TRUE(contains(r.out, opt)) << opt << " missing from\n" << r.out;
+  }
+}
+
+TEST(Cli, TruthHelpListsItsOptions) {
+  auto r = run_catra("truth --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* opt : {"--eye", "--prototype", "--out", "--opacity-criterion"}) {
+    EXPECT_TRUE(contains(r.out, opt)) << opt << " missing from\n" << r.out;
+  }
+}
+
+TEST(Cli, ScoreHelpListsItsOptions) {
+  auto r = run_catra("score --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* opt : {"--maps", "--truth"}) {
+    EXPECT_TRUE(contains(r.out, opt)) << opt << " missing from\n" << r.out;
+  }
+}
+
+TEST(Cli, TopLevelHelpListsTheSubcommands) {
+  auto r = run_catra("--help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* sub : {"screen", "truth", "score"}) EXPECT_TRUE(contains(r.out, sub)) << sub << "\n" << r.out;
+}
+
+TEST(Cli, NoSubcommandExits2) {
+  auto r = run_catra("");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "subcommand")) << r.err;
+}
+
+TEST(Cli, UnknownSubcommandExits2) {
+  auto r = run_catra("scan");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+TEST(Cli, TruthWritesMapsJson) {
+  const std::string dir = test::temp_dir("cli-truth-json");
+  const std::string out = dir + "/truth.json";
+  auto r = run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --prototype phone --out " + q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  const nlohmann::json j = nlohmann::json::parse(test::read_text(out), nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << "not JSON: " << test::read_text(out).substr(0, 200);
+  EXPECT_EQ(j.value("schema", ""), "catra.maps/1");
+  EXPECT_EQ(j.value("prototype", ""), "phone");
+  EXPECT_EQ(j.value("eye", ""), "e2-nuclear");
+  ASSERT_TRUE(j.contains("cells"));
+  EXPECT_TRUE(j["cells"].is_array());
+  EXPECT_FALSE(j["cells"].empty());
+  ASSERT_TRUE(j.contains("summary"));
+  EXPECT_GT(j["summary"].value("opacity_area_mm2", 0.0), 0.0);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScreenTwiceIntoOneFolderNeedsForceOrResume) {
+  const std::string dir = test::temp_dir("cli-screen-twice");
+  const std::string out = dir + "/out";
+  const std::string args =
+      "screen --eye " + q(test::eye_path("e2-nuclear")) + " --out " + q(out) + " --max-responses 30 --quiet";
+  auto first = run_catra(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  ASSERT_TRUE(fs::exists(out + "/session.sqlite"));
+  ASSERT_TRUE(fs::exists(out + "/maps.json"));
+  const auto written = fs::last_write_time(out + "/session.sqlite");
+  auto second = run_catra(args);
+  EXPECT_EQ(second.exit_code, 2) << second.err;
+  EXPECT_TRUE(contains(second.err, "--resume")) << second.err;
+  EXPECT_TRUE(contains(second.err, "--force")) << second.err;
+  EXPECT_EQ(fs::last_write_time(out + "/session.sqlite"), written);
+  auto forced = run_catra(args + " --force");
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, OpacityCriterionOutOfRangeExits2) {
+  const std::string dir = test::temp_dir("cli-criterion");
+  auto r = run_catra("screen --opacity-criterion 1.5 --out " + q(dir + "/out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "--opacity-criterion")) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  auto t = run_catra("truth --opacity-criterion 1.5 --out " + q(dir + "/truth.json"));
+  EXPECT_EQ(t.exit_code, 2) << t.err;
+  EXPECT_TRUE(contains(t.err, "--opacity-criterion")) << t.err;
+  EXPECT_FALSE(fs::exists(dir + "/truth.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace catra

@@ -1,0 +1,156 @@
+// The session: deterministic for a seed, every response in the SQLite log
+// before the next stimulus, and `--resume` after a SIGKILL ending with exactly
+// the maps and response count of the uninterrupted session.
+#include <fcntl.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_support.h"
+
+namespace catra {
+namespace {
+
+using nlohmann::json;
+
+// maps.json without the wall-clock planner timings, which no seed fixes.
+json deterministic_part(const std::string& maps_path) {
+  json j = json::parse(test::read_text(maps_path));
+  j.erase("planner_ms");
+  return j;
+}
+
+int count_rows(const std::string& db_path, const char* sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &st, nullptr), SQLITE_OK);
+  int n = -1;
+  if (sqlite3_step(st) == SQLITE_ROW) n = sqlite3_column_int(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return n;
+}
+
+TEST(Session, SameSeedSameMapsOtherSeedOtherAnswers) {
+  const std::string dir = test::temp_dir("session-determinism");
+  const std::string eye = test::eye_path("e4-psc");
+  for (const char* name : {"a", "b"}) {
+    auto r = test::run_catra("screen --quiet --eye " + eye + " --seed 3 --out " + dir + "/" + name);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  auto r = test::run_catra("screen --quiet --eye " + eye + " --seed 4 --out " + dir + "/c");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(deterministic_part(dir + "/a/maps.json"), deterministic_part(dir + "/b/maps.json"));
+  EXPECT_NE(deterministic_part(dir + "/a/maps.json")["duration_s"], deterministic_part(dir + "/c/maps.json")["duration_s"]);
+}
+
+TEST(Session, LogHoldsEveryResponseAndTheSetup) {
+  const std::string dir = test::temp_dir("session-log");
+  auto r = test::run_catra("screen --quiet --prototype dual_lcd --eye " + test::eye_path("e2-nuclear") + " --seed 9 --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json maps = json::parse(test::read_text(dir + "/maps.json"));
+  const std::string db = dir + "/session.sqlite";
+  EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials"), maps["responses"]["total"].get<int>());
+  EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials WHERE task = 'psf'"), maps["responses"]["psf"].get<int>());
+  EXPECT_EQ(count_rows(db, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'schema_version'"), 1);
+  EXPECT_EQ(count_rows(db, "SELECT seed FROM session"), 9);
+  EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM session WHERE prototype_toml LIKE '%layer_gap_mm = 24%' "
+                           "AND eye_toml LIKE '%e2-nuclear%' AND options_json LIKE '%\"strategy\":\"paper\"%' "
+                           "AND software_version <> ''"), 1);
+  // Session time is the running sum of response times.
+  EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials t JOIN trials p ON p.idx = t.idx - 1 "
+                           "WHERE abs(t.session_time_s - p.session_time_s - t.response_time_s) > 1e-9"), 0);
+}
+
+TEST(Session, MaxResponsesStopsTheSession) {
+  const std::string dir = test::temp_dir("session-max");
+  auto r = test::run_catra("screen --eye " + test::eye_path("e2-nuclear") + " --max-responses 37 --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("stopped: max-responses"), std::string::npos) << r.out;
+  const json maps = json::parse(test::read_text(dir + "/maps.json"));
+  EXPECT_EQ(maps["responses"]["total"], 37);
+}
+
+// Starts `catra ARGS` as a child process; returns its pid.
+pid_t spawn_catra(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    std::string bin = CATRA_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
+  const std::string dir = test::temp_dir("session-resume");
+  const std::string eye = test::eye_path("e7-spots-tired");  // drift, fatigue, realignments
+  auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 21 --out " + dir + "/full");
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const json expected = deterministic_part(dir + "/full/maps.json");
+  const int total = expected["responses"]["total"].get<int>();
+  ASSERT_GT(total, 500);
+
+  // Kill a paced run twice at different points, resuming in between.
+  const std::string killed = dir + "/killed";
+  pid_t pid = spawn_catra({"screen", "--quiet", "--eye", eye, "--seed", "21", "--out", killed, "--pace-ms", "1"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const int logged = count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials");
+  EXPECT_GT(logged, 0);
+  EXPECT_LT(logged, total);
+  EXPECT_FALSE(std::filesystem::exists(killed + "/maps.json"));
+
+  pid = spawn_catra({"screen", "--resume", killed, "--pace-ms", "1"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  EXPECT_GE(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), logged);
+
+  auto resumed = test::run_catra("screen --resume " + killed);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("resumed after"), std::string::npos);
+  EXPECT_EQ(deterministic_part(killed + "/maps.json"), expected);
+  EXPECT_EQ(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), total);
+}
+
+TEST(Session, ResumeRefusesALogThatDoesNotReplay) {
+  const std::string dir = test::temp_dir("session-tampered");
+  auto r = test::run_catra("screen --quiet --eye " + test::eye_path("e2-nuclear") + " --max-responses 40 --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(std::string(dir + "/session.sqlite").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE trials SET response_json = replace(response_json, '\"yes\":true', '\"yes\":false') "
+                             "WHERE idx = 3; UPDATE trials SET response_json = replace(response_json, '\"yes\":false', "
+                             "'\"yes\":true') WHERE idx = 2;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  auto resumed = test::run_catra("screen --resume " + dir);
+  EXPECT_EQ(resumed.exit_code, 2);
+  EXPECT_NE(resumed.err.find("answered differently"), std::string::npos) << resumed.err;
+  auto missing = test::run_catra("screen --resume " + dir + "/nowhere");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("no session log"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace catra
