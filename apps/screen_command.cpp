@@ -82,9 +82,11 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   o << "  cataract present   " << (m.summary.cataract_decision ? "yes" : "no") << "\n";
   int total = 0;
   std::string parts;
-  for (const auto& [task, k] : *m.responses) {
+  for (Task t : kAllTasks) {
+    auto it = m.responses->find(task_name(t));
+    const int k = it == m.responses->end() ? 0 : it->second;
     total += k;
-    if (k > 0) parts += (parts.empty() ? "" : ", ") + task + " " + std::to_string(k);
+    if (k > 0) parts += (parts.empty() ? "" : ", ") + std::string(task_name(t)) + " " + std::to_string(k);
   }
   o << "  responses          " << total << " (" << parts << ")\n";
   o << "  simulated time     " << std::setprecision(1) << m.duration_s / 60.0 << " min";
@@ -163,6 +165,8 @@ int run_screen(const ScreenArgs& a) {
     options.scan_points = a.scan_points;
     options.scan_dwell_s = a.scan_dwell_s;
     if (Status s = options.validate(proto); !s.ok()) return bad_input(s.error().message);
+    // Refuse an unknown strategy before anything is written.
+    if (auto s = make_strategy(proto, options); !s.ok()) return bad_input(s.error().message);
 
     dir = a.out.empty() ? "catra-out/" + eye.name + "-" + proto.name + "-" + options.strategy + "-seed" +
                               std::to_string(options.seed)

@@ -35,7 +35,7 @@ CommandRun add_truth_command(CLI::App& app) {
       return kExitBadInput;
     }
     if (!(args->criterion > 0.0 && args->criterion < 1.0)) {
-      std::cerr << "catra truth: --opacity-criterion: must be in (0, 1)\n";
+      std::cerr << "catra truth: --opacity-criterion: must be in (0, 1) (got " << args->criterion << ")\n";
       return kExitBadInput;
     }
     const MapSet truth = truth_maps(eye.value(), proto.value(), args->criterion);

@@ -1,6 +1,9 @@
 #include "engine/core/config_table.h"
 
+#include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace catra {
@@ -39,7 +42,11 @@ Result<std::optional<int>> ConfigTable::integer(const std::string& key) {
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<int>{};
   if (!node->is_integer()) return error(key, "must be an integer");
-  return std::optional<int>{static_cast<int>(*node->value<std::int64_t>())};
+  const std::int64_t v = *node->value<std::int64_t>();
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+    return error(key, "must be an integer in the range of int (got " + std::to_string(v) + ")");
+  }
+  return std::optional<int>{static_cast<int>(v)};
 }
 
 Result<std::optional<std::string>> ConfigTable::string(const std::string& key) {
@@ -60,6 +67,7 @@ Result<std::optional<std::array<double, 2>>> ConfigTable::pair(const std::string
   for (std::size_t i = 0; i < 2; ++i) {
     auto v = as_number(*arr->get(i));
     if (!v) return error(key, "must be an array of two numbers");
+    if (!std::isfinite(*v)) return error(key, "must be finite numbers");
     out[i] = *v;
   }
   return std::optional<std::array<double, 2>>{out};
@@ -78,6 +86,7 @@ Result<std::optional<std::vector<std::array<double, 2>>>> ConfigTable::points(co
     auto x = as_number(*p->get(0));
     auto y = as_number(*p->get(1));
     if (!x || !y) return error(key, "must be an array of [x, y] pairs");
+    if (!std::isfinite(*x) || !std::isfinite(*y)) return error(key, "must be finite numbers");
     out.push_back({*x, *y});
   }
   return std::optional<std::vector<std::array<double, 2>>>{std::move(out)};

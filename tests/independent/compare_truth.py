@@ -198,6 +198,8 @@ def compare(ref, rawk, cat, eye, proto):
             tol = TOL_SIG_REL + sigma_slack(eye, kxy, scale, rb, S, sr)
             if ds > tol:
                 bad["s"].append((ds, kxy, sr, sc, tol))
+            elif ds > TOL_SIG_REL:
+                st["sig_slack"] = st.get("sig_slack", 0) + 1
         cv = _mean(c, "contrast_threshold")
         if bc is not None:
             want = 1.0 if bc >= 1.0 else min(1.0, c0 / (1.0 - bc))
@@ -240,6 +242,9 @@ def compare(ref, rawk, cat, eye, proto):
                 {"keys": "map keys", "op": "p_opaque", "sd": "sd not 0"}[what],
                 len(bad[what]), "; ".join(repr(x) for x in bad[what][:3])))
 
+    if st.get("sig_slack"):
+        notes.append("psf_sigma_deg beyond 3%% at %d cells, within the slack for mixed "
+                     "scatterers (sigma_slack)" % st["sig_slack"])
     # summary consistency with catra's own cells
     sm = cat.get("summary", {})
     op = [xy(k) for k, c in cc.items() if c.get("p_opaque") == 1]
@@ -316,6 +321,8 @@ def main(argv=None):
                 cat_res.append((pr.returncode, pr.stderr.strip(), time.time() - t0))
             except subprocess.TimeoutExpired:
                 cat_res.append((None, "timed out after %gs" % args.timeout, time.time() - t0))
+            except OSError as exc:
+                cat_res.append((None, "could not run: %s" % exc, time.time() - t0))
         for (p, proto, cout, rout), fut, (rc, err, tc) in zip(pairs, futs, cat_res):
             eye = eyes[p]
             ref, rawk, trf = fut.result()

@@ -13,9 +13,10 @@ strength is *anti-aliased*: the edge ramp clamp(0.5 - d/edge, 0, 1) is averaged
 analytically over a disk of the sub-cell's area, treating the boundary as
 locally straight (d is an exact signed distance, so this is exact for a straight
 boundary).  Regions whose strength is provably constant over the whole disk
-(the signed distance is 1-Lipschitz) are not sampled at all.  With N = 8 rings
-the footprint means agree with a brute-force 600x600 point grid to about 5e-4
-(see --selftest).
+(the signed distance is 1-Lipschitz) are not sampled at all.  With the default
+rings (DEFAULT_RINGS: 10 for phone and dlp_mask, 16 for dual_lcd) T, S and the
+attenuation agree with a brute-force 600x600 point grid to better than 1e-3,
+typically 2e-4 (see --selftest).
 """
 
 import argparse
@@ -889,7 +890,7 @@ def derived(T, S, SS, c0):
     return a, beta, sigma, contrast
 
 
-DEFAULT_RINGS = {"dual_lcd": 16, "dlp_mask": 8, "phone": 10}
+DEFAULT_RINGS = {"dual_lcd": 16, "dlp_mask": 10, "phone": 10}
 
 
 def truth_maps(eye, prototype, rings=None, raw=None):
