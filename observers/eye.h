@@ -5,6 +5,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,12 @@ struct Region {
   // Strength m(x, y) in [0, 1] (eye-model.md 2).
   double strength(glm::dvec2 xy_mm) const;
   // Signed distance to the region's boundary, negative inside (not for image
-  // or uniform).
+  // or uniform). Exact for every shape; inside a polyline it is the distance
+  // to the boundary of the whole region, deeper than r - dist at bends.
   double signed_distance_mm(glm::dvec2 xy_mm) const;
+  // The strength over a whole disk when it is the same everywhere in it (the
+  // disk lies wholly inside or outside the region and its soft edge).
+  std::optional<double> constant_strength_over_disk(glm::dvec2 center_mm, double radius_mm) const;
 };
 
 // The standard observer's parameters (eye-model.md 6, "Observer keys").

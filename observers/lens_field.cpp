@@ -32,8 +32,8 @@ LensPoint lens_at(const Eye& eye, glm::dvec2 xy) {
 }
 
 namespace {
-constexpr int kRadialNodes = 20;
-constexpr int kAngularNodes = 64;
+constexpr int kRadialNodes = 40;
+constexpr int kAngularNodes = 128;
 
 struct DiskRule {
   std::array<double, kRadialNodes> u{};  // r^2 / R^2 in (0, 1)
@@ -59,7 +59,14 @@ struct DiskRule {
 Footprint footprint_means(const Eye& eye, glm::dvec2 c, double radius_mm) {
   static const DiskRule rule;
   double sum_t = 0.0, sum_s = 0.0, sum_ss2 = 0.0;
-  if (eye.regions.empty()) return Footprint{};
+  // Where no region changes across the disk the mean is the value at its
+  // centre: exact, and most cells of a mostly clear lens are like that.
+  bool constant = true;
+  for (const Region& r : eye.regions) constant = constant && r.constant_strength_over_disk(c, radius_mm).has_value();
+  if (constant) {
+    const LensPoint p = lens_at(eye, c);
+    return Footprint{p.t, p.s, p.sigma_deg, p.s * p.sigma_deg * p.sigma_deg};
+  }
   for (int k = 0; k < kRadialNodes; ++k) {
     const double r = radius_mm * std::sqrt(rule.u[k]);
     double ring_t = 0.0, ring_s = 0.0, ring_ss2 = 0.0;

@@ -29,8 +29,9 @@ struct Footprint {
 };
 
 // Uniform average over the disk of radius `radius_mm` around `center_mm`
-// (real lens frame), by a product rule: Gauss-Legendre in r^2 (so the nodes
-// are uniform in area) times the trapezoid rule in angle, 20 x 64 nodes.
+// (real lens frame). Exact (the centre value) where every region is constant
+// over the disk; elsewhere a product rule: Gauss-Legendre in r^2 (so the
+// nodes are uniform in area) times the trapezoid rule in angle, 40 x 128 nodes.
 Footprint footprint_means(const Eye& eye, glm::dvec2 center_mm, double radius_mm);
 
 // kappa(Sigma) = 1 - exp(-R_F^2 / (2 Sigma^2)), 0 when Sigma = 0 (eye-model.md 4).

@@ -65,6 +65,78 @@ double distance_to_ellipse_first_quadrant(double e0, double e1, double y0, doubl
   return std::abs(y0 - e0);
 }
 
+double distance_to_polyline(glm::dvec2 p, const std::vector<glm::dvec2>& pts) {
+  double d = INFINITY;
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) d = std::min(d, distance_to_segment(p, pts[k], pts[k + 1]));
+  return d;
+}
+
+// Depth of a point inside a polyline region (the points within r of the
+// polyline): its distance to the region's boundary, capped at `limit`.
+// Inside one straight strip this is r - dist; at a bend, or where the line
+// crosses itself, another arm covers the point and it lies deeper. It is the
+// distance to the nearest point where dist(., polyline) reaches r: the first
+// exit along the best direction, found by sphere tracing along 64 rays (the
+// distance to a polyline is 1-Lipschitz, so a step of r - dist never passes
+// the exit) and refined by golden-section search around the best ray.
+double polyline_depth_mm(glm::dvec2 p, const std::vector<glm::dvec2>& pts, double r, double limit) {
+  // The common case first: the point straight out from the nearest point of
+  // the polyline, at distance r from it, is uncovered. Then it is on the
+  // boundary and no boundary point is nearer (the nearest strip is convex
+  // and part of the region), so the depth is r - dist.
+  double f0 = INFINITY;
+  glm::dvec2 q(0.0);
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    const glm::dvec2 a = pts[k], ab = pts[k + 1] - pts[k];
+    const double len2 = glm::dot(ab, ab);
+    const double t = len2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const glm::dvec2 near = a + t * ab;
+    const double d = glm::length(p - near);
+    if (d < f0) {
+      f0 = d;
+      q = near;
+    }
+  }
+  if (f0 > 1e-9) {
+    const glm::dvec2 y = q + r * (p - q) / f0;
+    if (distance_to_polyline(y, pts) >= r * (1.0 - 1e-9)) return std::min(limit, r - f0);
+  }
+  auto exit_along = [&](double theta) {
+    const glm::dvec2 u(std::cos(theta), std::sin(theta));
+    double t = 0.0;
+    for (int it = 0; it < 400; ++it) {
+      const double step = r - distance_to_polyline(p + t * u, pts);
+      if (step <= 1e-10) return t;
+      t += step;
+      if (t >= limit) return limit;
+    }
+    return t;
+  };
+  constexpr int kRays = 64;
+  double best = INFINITY, best_theta = 0.0;
+  for (int k = 0; k < kRays; ++k) {
+    const double theta = 2.0 * M_PI * k / kRays;
+    const double t = exit_along(theta);
+    if (t < best) {
+      best = t;
+      best_theta = theta;
+    }
+  }
+  if (best >= limit) return limit;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = best_theta - 2.0 * M_PI / kRays, b = best_theta + 2.0 * M_PI / kRays;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = exit_along(x1), f2 = exit_along(x2);
+  for (int it = 0; it < 40; ++it) {
+    if (f1 < f2) {
+      b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = exit_along(x1);
+    } else {
+      a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = exit_along(x2);
+    }
+  }
+  return std::min({best, f1, f2});
+}
+
 bool inside_polygon_even_odd(glm::dvec2 p, const std::vector<glm::dvec2>& pts) {
   bool inside = false;
   for (std::size_t i = 0, j = pts.size() - 1; i < pts.size(); j = i++) {
@@ -124,11 +196,8 @@ double Region::signed_distance_mm(glm::dvec2 p) const {
       return std::max(r - outer_radius_mm, inner_radius_mm - r);
     }
     case Shape::kPolyline: {
-      double d = INFINITY;
-      for (std::size_t k = 0; k + 1 < points_mm.size(); ++k) {
-        d = std::min(d, distance_to_segment(p, points_mm[k], points_mm[k + 1]));
-      }
-      return d - 0.5 * width_mm;
+      const double d = distance_to_polyline(p, points_mm) - 0.5 * width_mm;
+      return d >= 0.0 ? d : -polyline_depth_mm(p, points_mm, 0.5 * width_mm, width_mm);
     }
     case Shape::kPolygon: {
       double d = INFINITY;
@@ -158,9 +227,35 @@ double Region::strength(glm::dvec2 p) const {
     const double bound = std::abs(rho - 1.0) * std::min(radii_mm.x, radii_mm.y);
     if (bound > 0.5 * edge_mm) return rho < 1.0 ? 1.0 : 0.0;
   }
+  if (shape == Shape::kPolyline) {
+    // Outside, and to a depth of r - dist inside, the distance is exact and
+    // cheap; only a point in the soft band needs the true depth.
+    const double bound = distance_to_polyline(p, points_mm) - 0.5 * width_mm;
+    if (bound >= 0.0) return edge_mm == 0.0 ? 0.0 : std::clamp(0.5 - bound / edge_mm, 0.0, 1.0);
+    if (edge_mm == 0.0 || bound <= -0.5 * edge_mm) return 1.0;
+    const double depth = polyline_depth_mm(p, points_mm, 0.5 * width_mm, 0.5 * edge_mm);
+    return std::clamp(0.5 + depth / edge_mm, 0.0, 1.0);
+  }
   const double dist = signed_distance_mm(p);
   if (edge_mm == 0.0) return dist < 0.0 ? 1.0 : 0.0;
   return std::clamp(0.5 - dist / edge_mm, 0.0, 1.0);
+}
+
+std::optional<double> Region::constant_strength_over_disk(glm::dvec2 c, double radius_mm) const {
+  if (shape == Shape::kUniform) return 1.0;
+  if (shape == Shape::kImage) {
+    const double half = 0.5 * extent_mm;
+    if (c.x + radius_mm < -half || c.x - radius_mm > half || c.y + radius_mm < -half || c.y - radius_mm > half) return 0.0;
+    return std::nullopt;
+  }
+  // Signed distances are 1-Lipschitz: a disk farther than its radius plus half
+  // the edge from the boundary sees one strength throughout. (For a polyline
+  // the cheap bound r - dist under-estimates the depth, which is safe.)
+  const double d = shape == Shape::kPolyline ? distance_to_polyline(c, points_mm) - 0.5 * width_mm : signed_distance_mm(c);
+  const double margin = radius_mm + 0.5 * edge_mm;
+  if (d > margin) return 0.0;
+  if (d < -margin) return 1.0;
+  return std::nullopt;
 }
 
 }  // namespace catra

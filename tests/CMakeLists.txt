@@ -20,7 +20,7 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND)
   add_test(NAME independent_truth_reference
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent/compare_truth.py
-                   --catra $<TARGET_FILE:catra> --seed 20261214 --count 6
+                   --catra $<TARGET_FILE:catra> --seed 20261214 --count 10
                    --work ${CMAKE_CURRENT_BINARY_DIR}/independent_work)
 endif()
 

@@ -129,6 +129,23 @@ TEST(LensField, RingPolylineDistances) {
   EXPECT_NEAR(line.signed_distance_mm({1.5, 0.5}), 0.4, 1e-12);
 }
 
+TEST(LensField, PolylineDepthAtABendIsTheDistanceToTheWholeRegionsBoundary) {
+  // An L of half-width 0.2: inside the bend, both arms cover the point, and
+  // the nearest boundary point is the inner corner (-0.2, 0.2), not the edge
+  // of the nearer arm (eye-model.md 2: d is the distance to the region's boundary).
+  Region l;
+  l.shape = Shape::kPolyline;
+  l.points_mm = {{-1, 0}, {0, 0}, {0, 1}};
+  l.width_mm = 0.4;
+  EXPECT_NEAR(l.signed_distance_mm({-0.05, 0.05}), -std::sqrt(2 * 0.15 * 0.15), 1e-6);
+  // On the outer side one arm decides: r - dist.
+  EXPECT_NEAR(l.signed_distance_mm({0.05, 0.5}), -0.15, 1e-12);
+  // A soft edge as wide as the strip: the strength follows the true depth.
+  l.edge_mm = 0.5;
+  EXPECT_NEAR(l.strength({-0.05, 0.05}), 0.5 + std::sqrt(2 * 0.15 * 0.15) / 0.5, 1e-6);
+  EXPECT_NEAR(l.strength({0.05, 0.5}), 0.5 + 0.15 / 0.5, 1e-12);
+}
+
 TEST(LensField, PolygonEvenOdd) {
   // A pentagram's centre is outside under the even-odd rule.
   Region star;
