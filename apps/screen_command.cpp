@@ -265,6 +265,14 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--pace-ms", a->pace_ms, "Wait this many ms before each stimulus (pacing)")->capture_default_str();
   cmd->add_flag("--force", a->force, "Replace a session already in --out");
   cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
+  // A resumed session takes everything from its log; a second source would
+  // silently disagree with it.
+  CLI::Option* resume = cmd->get_option("--resume");
+  for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
+                           "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
+                           "--display"}) {
+    resume->excludes(cmd->get_option(name));
+  }
   return [a]() { return run_screen(*a); };
 }
 

@@ -23,16 +23,6 @@ double Phi(double z) {
 
 }  // namespace
 
-double disk_overlap_area(double r1, double r2, double d) {
-  if (d >= r1 + r2) return 0.0;
-  const double rmin = std::min(r1, r2);
-  if (d <= std::abs(r1 - r2)) return M_PI * rmin * rmin;
-  // Two circular segments (the lens formula).
-  const double a1 = std::acos(std::clamp((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1), -1.0, 1.0));
-  const double a2 = std::acos(std::clamp((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2), -1.0, 1.0));
-  return r1 * r1 * (a1 - std::sin(2.0 * a1) / 2.0) + r2 * r2 * (a2 - std::sin(2.0 * a2) / 2.0);
-}
-
 StandardObserver::StandardObserver(Eye eye, Prototype prototype, std::uint64_t seed)
     : eye_(std::move(eye)), prototype_(std::move(prototype)), seed_(seed) {}
 
@@ -42,8 +32,7 @@ double StandardObserver::current_lapse() const {
 }
 
 double StandardObserver::pupil_share(glm::dvec2 real_mm, double radius_mm) const {
-  return disk_overlap_area(radius_mm, eye_.pupil_radius_mm, glm::length(real_mm)) /
-         (M_PI * radius_mm * radius_mm);
+  return catra::pupil_share(radius_mm, eye_.pupil_radius_mm, glm::length(real_mm));
 }
 
 Footprint StandardObserver::footprint_at(glm::dvec2 nominal_mm, double radius_mm) const {

@@ -67,7 +67,4 @@ class StandardObserver final : public Observer {
   mutable std::map<std::tuple<double, double, double>, Footprint> footprint_cache_;
 };
 
-// Area of the intersection of two disks (radii r1, r2, centres d apart).
-double disk_overlap_area(double r1, double r2, double d);
-
 }  // namespace catra

@@ -94,7 +94,7 @@ struct Reader {
 
 }  // namespace
 
-Result<MapSet> maps_from_json(const json& j, const std::string& label) {
+Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
   Reader rd{label};
   MapSet m;
   if (!j.is_object()) return Error{label + ": not a JSON object"};
@@ -182,6 +182,9 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) {
   if (j.contains("realignments") && j["realignments"].is_number_integer()) m.realignments = j["realignments"].get<int>();
   if (j.contains("duration_s") && j["duration_s"].is_number()) m.duration_s = j["duration_s"].get<double>();
   return m;
+} catch (const json::exception& e) {
+  // A value of the wrong type somewhere the checks above do not look.
+  return Error{label + ": not a valid catra.maps/1 file (" + e.what() + ")"};
 }
 
 Result<MapSet> read_maps_file(const std::string& path) {

@@ -1,5 +1,6 @@
 #include "engine/optics/geometry.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/trigonometric.hpp>
@@ -62,6 +63,19 @@ double near_layer_mm_from_retina_deg(const Prototype& p, double retina_deg, doub
   // q is linear in h: invert through the slope at h = 1 mm.
   const double q_mm = fe_mm * std::tan(retina_deg * M_PI / 180.0);
   return q_mm / retina_mm_from_near_layer_mm(p, 1.0, fe_mm);
+}
+
+double disk_overlap_area(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0.0;
+  const double rmin = std::min(r1, r2);
+  if (d <= std::abs(r1 - r2)) return M_PI * rmin * rmin;
+  const double a1 = std::acos(std::clamp((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1), -1.0, 1.0));
+  const double a2 = std::acos(std::clamp((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2), -1.0, 1.0));
+  return r1 * r1 * (a1 - std::sin(2.0 * a1) / 2.0) + r2 * r2 * (a2 - std::sin(2.0 * a2) / 2.0);
+}
+
+double pupil_share(double beam_radius_mm, double pupil_radius_mm, double distance_mm) {
+  return disk_overlap_area(beam_radius_mm, pupil_radius_mm, distance_mm) / (M_PI * beam_radius_mm * beam_radius_mm);
 }
 
 std::vector<Cell> cells_within_radius(const Prototype& p, double radius_mm) {

@@ -63,6 +63,13 @@ double retina_deg_from_near_layer_mm(const Prototype& p, double h_mm,
 double near_layer_mm_from_retina_deg(const Prototype& p, double retina_deg,
                                      double axial_length_mm = kAssumedAxialLengthMm);
 
+// Area of the intersection of two disks of radii r1 and r2 whose centres are
+// d apart (the lens formula of two circular segments).
+double disk_overlap_area(double r1, double r2, double d);
+// phi of eye-model.md 6: the share of a beam's footprint disk (radius
+// `beam_radius_mm`, centre `distance_mm` from the pupil centre) inside the pupil.
+double pupil_share(double beam_radius_mm, double pupil_radius_mm, double distance_mm);
+
 // The cells whose nominal centre lies within `radius_mm` of the axis, in
 // row-major order (j descending from the top, i ascending), the order of
 // maps.json and of the raster scan.

@@ -15,16 +15,6 @@ namespace {
 
 int floor_mod(int a, int k) { return ((a % k) + k) % k; }
 
-double disk_overlap_share(double beam_r, double pupil_r, double d) {
-  // Share of a beam disk inside the pupil disk (circle-circle intersection).
-  if (d >= beam_r + pupil_r) return 0.0;
-  if (d <= std::abs(pupil_r - beam_r)) return beam_r <= pupil_r ? 1.0 : (pupil_r * pupil_r) / (beam_r * beam_r);
-  const double a1 = std::acos(std::clamp((d * d + beam_r * beam_r - pupil_r * pupil_r) / (2 * d * beam_r), -1.0, 1.0));
-  const double a2 = std::acos(std::clamp((d * d + pupil_r * pupil_r - beam_r * beam_r) / (2 * d * pupil_r), -1.0, 1.0));
-  const double area = beam_r * beam_r * (a1 - std::sin(2 * a1) / 2) + pupil_r * pupil_r * (a2 - std::sin(2 * a2) / 2);
-  return area / (M_PI * beam_r * beam_r);
-}
-
 }  // namespace
 
 PaperStrategy::PaperStrategy(Prototype prototype, SessionOptions options)
@@ -37,7 +27,7 @@ double PaperStrategy::radius_of(Cell c) const { return glm::length(lens_from_pix
 
 double PaperStrategy::known_transmission(Cell c) const {
   const double r = radius_of(c);
-  const double phi = disk_overlap_share(beam_radius_mm_, pupil_.estimate().mean, r);
+  const double phi = pupil_share(beam_radius_mm_, pupil_.estimate().mean, r);
   return phi * std::pow(10.0, -kAssumedStilesCrawfordRho * r * r);
 }
 
