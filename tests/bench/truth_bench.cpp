@@ -14,7 +14,8 @@ namespace {
 
 void BM_FootprintMeans(benchmark::State& state) {
   const Eye eye = default_eye();
-  for (auto _ : state) benchmark::DoNotOptimize(footprint_means(eye, {0.3, 0.2}, 0.29));
+  // Straddling the nucleus's soft edge: the quadrature path, not the exact one.
+  for (auto _ : state) benchmark::DoNotOptimize(footprint_means(eye, {0.9, 0.3}, 0.29));
 }
 BENCHMARK(BM_FootprintMeans);
 
