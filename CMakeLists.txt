@@ -15,6 +15,7 @@ add_subdirectory(planner)
 add_subdirectory(engine)
 add_subdirectory(observers)
 add_subdirectory(display)
+add_subdirectory(studies)
 add_subdirectory(apps)
 
 include(CTest)

@@ -204,7 +204,7 @@ int run_screen(const ScreenArgs& a) {
   if (!strategy.ok()) return bad_input(strategy.error().message);
   DirectDisplay display(proto);
   StandardObserver observer(eye, proto, options.seed);
-  SessionRunner runner(*strategy.value(), display, observer, *log, options);
+  SessionRunner runner(*strategy.value(), display, observer, log.get(), options);
   if (Status s = runner.replay(logged); !s.ok()) return bad_input("--resume: " + s.error().message);
 
   // Progress on a terminal only: quiet when piped or in CI.

@@ -10,7 +10,7 @@ packages=(
   libceres-dev libeigen3-dev libglm-dev libboost-math-dev
   libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
-  libglfw3-dev libfftw3-dev
+  libglfw3-dev libfftw3-dev libopenmpi-dev openmpi-bin
   gnuplot-nox fonts-dejavu-core python3
 )
 

@@ -26,5 +26,6 @@ endif()
 
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)
-target_link_libraries(catra_bench PRIVATE catra_engine_session catra_observers catra_display benchmark::benchmark)
+target_link_libraries(catra_bench PRIVATE catra_studies catra_engine_session catra_observers catra_display benchmark::benchmark)
 target_compile_options(catra_bench PRIVATE ${CATRA_WARNINGS})
+target_link_libraries(catra_tests PRIVATE catra_studies)

@@ -11,7 +11,8 @@
 namespace catra::test {
 
 std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("catra-test-" + name);
+  // The process id keeps tests that ctest runs side by side apart.
+  const auto dir = std::filesystem::temp_directory_path() / ("catra-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();

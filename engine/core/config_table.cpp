@@ -106,6 +106,30 @@ Result<std::optional<std::vector<std::string>>> ConfigTable::strings(const std::
   return std::optional<std::vector<std::string>>{std::move(out)};
 }
 
+Result<std::optional<std::vector<double>>> ConfigTable::numbers(const std::string& key) {
+  read_.insert(key);
+  const toml::node* node = table_->get(key);
+  if (!node) return std::optional<std::vector<double>>{};
+  const toml::array* arr = node->as_array();
+  if (!arr) return error(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (const toml::node& item : *arr) {
+    auto v = as_number(item);
+    if (!v) return error(key, "must be an array of numbers");
+    if (!std::isfinite(*v)) return error(key, "must be finite numbers");
+    out.push_back(*v);
+  }
+  return std::optional<std::vector<double>>{std::move(out)};
+}
+
+Result<std::optional<bool>> ConfigTable::boolean(const std::string& key) {
+  read_.insert(key);
+  const toml::node* node = table_->get(key);
+  if (!node) return std::optional<bool>{};
+  if (!node->is_boolean()) return error(key, "must be true or false");
+  return std::optional<bool>{*node->value<bool>()};
+}
+
 Result<std::optional<ConfigTable>> ConfigTable::table(const std::string& key) {
   read_.insert(key);
   const toml::node* node = table_->get(key);

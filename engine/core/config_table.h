@@ -33,6 +33,8 @@ class ConfigTable {
   Result<std::optional<std::array<double, 2>>> pair(const std::string& key);
   Result<std::optional<std::vector<std::array<double, 2>>>> points(const std::string& key);
   Result<std::optional<std::vector<std::string>>> strings(const std::string& key);
+  Result<std::optional<std::vector<double>>> numbers(const std::string& key);
+  Result<std::optional<bool>> boolean(const std::string& key);
   // A sub-table, or an array of sub-tables.
   Result<std::optional<ConfigTable>> table(const std::string& key);
   Result<std::vector<ConfigTable>> table_array(const std::string& key);

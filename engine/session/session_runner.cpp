@@ -9,17 +9,17 @@
 
 namespace catra {
 
-SessionRunner::SessionRunner(Strategy& strategy, Display& display, Observer& observer, SessionLog& log,
+SessionRunner::SessionRunner(Strategy& strategy, Display& display, Observer& observer, SessionLog* log,
                              const SessionOptions& options)
     : strategy_(strategy), display_(display), observer_(observer), log_(log), options_(options) {}
 
 Status SessionRunner::replay(const std::vector<LoggedTrial>& logged) {
   for (const LoggedTrial& lt : logged) {
     const std::optional<Stimulus> asked = strategy_.next();
-    if (!asked) return Error{log_.path() + ": trial " + std::to_string(lt.trial.index) + " is logged, but the strategy had finished before it"};
+    if (!asked) return Error{(log_ ? log_->path() : std::string("session")) + ": trial " + std::to_string(lt.trial.index) + " is logged, but the strategy had finished before it"};
     const Presented shown = display_.present(*asked);
     if (!same_stimulus(shown.stimulus, lt.trial.presented.stimulus)) {
-      return Error{log_.path() + ": trial " + std::to_string(lt.trial.index) +
+      return Error{(log_ ? log_->path() : std::string("session")) + ": trial " + std::to_string(lt.trial.index) +
                    " does not match what the strategy asks now (was the log written by another catra version?)"};
     }
     CATRA_TRY(observer_.replay(lt.trial));
@@ -50,13 +50,13 @@ Result<SessionResult> SessionRunner::run(const std::function<void(const SessionP
     trial.response = observer_.respond(trial.presented, trial.index);
     trial.session_time_s = observer_.session_time_s();
     // Durable before anything else happens (architecture.md).
-    CATRA_TRY(log_.append(trial, planner_ms));
+    if (log_) CATRA_TRY(log_->append(trial, planner_ms));
     strategy_.tell(trial);
     trials_.push_back(trial);
     planner_ms_.push_back(planner_ms);
     if (on_progress) on_progress(SessionProgress{static_cast<int>(trials_.size()), trial.session_time_s});
   }
-  CATRA_TRY(log_.mark_finished(result.stop_reason));
+  if (log_) CATRA_TRY(log_->mark_finished(result.stop_reason));
   result.maps = finish_maps(strategy_.maps());
   result.replayed = replayed_;
   return result;

@@ -30,7 +30,8 @@ struct SessionResult {
 
 class SessionRunner {
  public:
-  SessionRunner(Strategy& strategy, Display& display, Observer& observer, SessionLog& log,
+  // `log` may be null: a study's sessions keep their trials in memory only.
+  SessionRunner(Strategy& strategy, Display& display, Observer& observer, SessionLog* log,
                 const SessionOptions& options);
 
   // Feeds the trials of an interrupted session back in; fails if they do not
@@ -43,13 +44,17 @@ class SessionRunner {
   // tests catch a session mid-way).
   Result<SessionResult> run(const std::function<void(const SessionProgress&)>& on_progress = {}, int pace_ms = 0);
 
+  // The maps as they stand after the trials so far, with response counts and
+  // duration (what `run` returns at the end; studies score it at checkpoints).
+  MapSet current_maps() const { return finish_maps(strategy_.maps()); }
+
  private:
   MapSet finish_maps(MapSet maps) const;
 
   Strategy& strategy_;
   Display& display_;
   Observer& observer_;
-  SessionLog& log_;
+  SessionLog* log_;
   SessionOptions options_;
   std::vector<Trial> trials_;
   std::vector<double> planner_ms_;

@@ -8,6 +8,8 @@
 #include "observers/lens_field.h"
 #include "observers/standard_observer.h"
 #include "observers/truth_maps.h"
+#include "studies/study_file.h"
+#include "studies/study_runner.h"
 
 namespace catra {
 namespace {
@@ -49,6 +51,30 @@ void BM_PaperSessionPhone(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PaperSessionPhone)->Unit(benchmark::kMillisecond);
+
+// Sessions per second on one core: strategy `paper` on the phone over a
+// cohort of the speed-accuracy study's kind (truth maps and scoring included),
+// the figure the README states.
+void BM_StudySessionsPaperPhone(benchmark::State& state) {
+  auto spec = parse_study_toml(R"(
+name = "bench"
+strategies = ["paper"]
+prototypes = ["phone"]
+analyses = ["screening"]
+[cohort]
+size = 12
+types = { nuclear = 0.3, cortical = 0.2, posterior_subcapsular = 0.15, mixed = 0.1, scratch = 0.05, uniform = 0.05, healthy = 0.15 }
+)", "bench.toml");
+  const std::vector<StudyJob> jobs = plan_jobs(spec.value());
+  const std::vector<CohortMember> cohort = cohort_for(spec.value(), -1);
+  std::size_t sessions = 0;
+  for (auto _ : state) {
+    for (const StudyJob& job : jobs) benchmark::DoNotOptimize(run_job(spec.value(), job, cohort[job.member]));
+    sessions += jobs.size();
+  }
+  state.counters["sessions_per_s"] = benchmark::Counter(static_cast<double>(sessions), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_StudySessionsPaperPhone)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace catra

@@ -35,7 +35,7 @@ Outcome run(const std::string& eye_name, const std::string& prototype, SessionOp
   EXPECT_TRUE(log.ok());
   DirectDisplay display(proto);
   StandardObserver observer(eye.value(), proto, options.seed);
-  SessionRunner runner(*strategy.value(), display, observer, *log.value(), options);
+  SessionRunner runner(*strategy.value(), display, observer, log.value().get(), options);
   auto result = runner.run();
   EXPECT_TRUE(result.ok());
   Outcome o;

@@ -110,8 +110,15 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
 
   // Kill a paced run twice at different points, resuming in between.
   const std::string killed = dir + "/killed";
-  pid_t pid = spawn_catra({"screen", "--quiet", "--eye", eye, "--seed", "21", "--out", killed, "--pace-ms", "1"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  pid_t pid = spawn_catra({"screen", "--quiet", "--eye", eye, "--seed", "21", "--out", killed, "--pace-ms", "2"});
+  // Kill it once it has logged some answers (however loaded the machine is).
+  for (int waited = 0; waited < 400; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::filesystem::exists(killed + "/session.sqlite") &&
+        count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials") >= 100) {
+      break;
+    }
+  }
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -121,8 +128,11 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   EXPECT_LT(logged, total);
   EXPECT_FALSE(std::filesystem::exists(killed + "/maps.json"));
 
-  pid = spawn_catra({"screen", "--resume", killed, "--pace-ms", "1"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pid = spawn_catra({"screen", "--resume", killed, "--pace-ms", "2"});
+  for (int waited = 0; waited < 400; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials") >= logged + 100) break;
+  }
   ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   EXPECT_GE(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), logged);

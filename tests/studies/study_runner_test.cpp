@@ -1,0 +1,185 @@
+// Studies end to end through the real binary: outputs byte-identical across
+// thread counts and MPI ranks, a stopped study resumes, study files are
+// checked, and each analysis writes its tables.
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "studies/study_file.h"
+#include "studies/study_runner.h"
+#include "tests/test_support.h"
+
+namespace catra {
+namespace {
+
+const char* kTinyStudy = R"(
+name = "tiny"
+description = "a small study for tests"
+seed = 11
+strategies = ["paper"]
+prototypes = ["phone", "dual_lcd"]
+repetitions = 2
+analyses = ["speed_accuracy", "repeatability", "screening", "paper_replication"]
+[budgets]
+responses = [20, 100, 400]
+minutes = [1, 4]
+[cohort]
+size = 4
+types = { nuclear = 0.5, healthy = 0.25, scratch = 0.25 }
+age_years = [60, 80]
+)";
+
+// Every text output of a study folder (CSV, JSON, job records, chart data),
+// by relative path.
+std::map<std::string, std::string> text_outputs(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string ext = e.path().extension().string();
+    if (ext == ".csv" || ext == ".json" || ext == ".dat" || ext == ".toml") {
+      out[std::filesystem::relative(e.path(), dir).string()] = test::read_text(e.path().string());
+    }
+  }
+  return out;
+}
+
+class Study : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = test::temp_dir("study");
+    file_ = test::write_text(dir_ + "/tiny.toml", kTinyStudy);
+    auto r = test::run_catra("study run " + file_ + " --out " + dir_ + "/t1 --threads 1 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static std::string dir_, file_;
+};
+std::string Study::dir_, Study::file_;
+
+TEST_F(Study, WritesEveryAnalysis) {
+  for (const char* f : {"sessions.csv", "summary.json", "speed_accuracy.csv", "repeatability.csv", "screening.csv",
+                        "paper_replication.csv", "speed_accuracy_dice_vs_responses.png",
+                        "speed_accuracy_dice_vs_responses.svg", "screening_roc.png", "study.toml"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/t1/" + f)) << f;
+  }
+  // 4 members x 2 prototypes x 2 repetitions sessions, each an eye file away from a rerun.
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ + "/t1/summary.json"));
+  EXPECT_EQ(summary["sessions"], 16);
+  int eyes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/t1/cohort")) eyes += e.path().extension() == ".toml";
+  EXPECT_EQ(eyes, 4);
+  // sessions.csv: a header and one row per session and checkpoint (3 + 2 budgets + final).
+  std::ifstream csv(dir_ + "/t1/sessions.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 16 * 6);
+}
+
+TEST_F(Study, ByteIdenticalWhateverTheThreadCount) {
+  auto r = test::run_catra("study run " + file_ + " --out " + dir_ + "/t2 --threads 2 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(dir_ + "/t2"));
+}
+
+TEST_F(Study, ByteIdenticalUnderMpiWithTwoRanks) {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " +
+                          std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir_ +
+                          "/mpi --threads 1 --quiet > " + dir_ + "/mpi.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_text(dir_ + "/mpi.log");
+  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(dir_ + "/mpi"));
+}
+
+TEST_F(Study, AStoppedStudyPicksUpWhereItStopped) {
+  // The state a stop leaves: some job records written, the rest not, no analyses.
+  const std::string part = dir_ + "/partial";
+  std::filesystem::copy(dir_ + "/t1", part, std::filesystem::copy_options::recursive);
+  int removed = 0;
+  for (const auto& e : std::filesystem::directory_iterator(part + "/jobs")) {
+    if ((removed++) % 2 == 0) std::filesystem::remove(e.path());
+  }
+  for (const char* f : {"sessions.csv", "summary.json", "speed_accuracy.csv"}) std::filesystem::remove(part + "/" + f);
+  auto r = test::run_catra("study run " + file_ + " --out " + part + " --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("8 from an earlier run"), std::string::npos) << r.out;
+  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(part));
+}
+
+TEST_F(Study, RefusesAnotherStudyInTheSameFolder) {
+  const std::string other = test::write_text(dir_ + "/other.toml", std::string(kTinyStudy) + "\n# changed\n");
+  auto r = test::run_catra("study run " + other + " --out " + dir_ + "/t1 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("different study"), std::string::npos) << r.err;
+}
+
+TEST_F(Study, RepeatabilityOfRealSessionFolders) {
+  // Two sessions of the same eye are two measurements of one subject.
+  std::string dirs;
+  for (const char* eye : {"e2-nuclear", "e4-psc"}) {
+    for (int seed : {1, 2}) {
+      const std::string out = dir_ + "/real/" + eye + "-" + std::to_string(seed);
+      auto s = test::run_catra("screen --quiet --eye " + test::eye_path(eye) + " --seed " + std::to_string(seed) + " --out " + out);
+      ASSERT_EQ(s.exit_code, 0) << s.err;
+      dirs += " " + out;
+    }
+  }
+  auto r = test::run_catra("study repeatability --quiet --sessions" + dirs + " --out " + dir_ + "/real/rep");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ + "/real/rep/summary.json"));
+  ASSERT_FALSE(summary["repeatability"].empty());
+  EXPECT_EQ(summary["repeatability"][0]["subjects"], 2);
+  EXPECT_EQ(summary["repeatability"][0]["repeats"], 2);
+}
+
+TEST(StudyFile, RulesNameTheKey) {
+  auto bad = [](const std::string& text, const std::string& needle) {
+    auto s = parse_study_toml(text, "s.toml");
+    ASSERT_FALSE(s.ok()) << text;
+    EXPECT_NE(s.error().message.find(needle), std::string::npos) << s.error().message;
+  };
+  const std::string cohort = "[cohort]\nsize = 2\n";
+  bad("analyses = [\"speed_accuracy\"]\n" + cohort, "`name`");
+  bad("name = \"x\"\n" + cohort, "`analyses`");
+  bad("name = \"x\"\nanalyses = [\"nonsense\"]\n" + cohort, "unknown analysis");
+  bad("name = \"x\"\nanalyses = [\"repeatability\"]\n" + cohort, "`repetitions`");
+  bad("name = \"x\"\nanalyses = [\"speed_accuracy\"]\n" + cohort, "`budgets`");
+  bad("name = \"x\"\nanalyses = [\"stability\"]\n" + cohort, "`stability`");
+  bad("name = \"x\"\nanalyses = [\"screening\"]\nstrategies = [\"magic\"]\n" + cohort, "`strategies`");
+  bad("name = \"x\"\nanalyses = [\"screening\"]\nprototypes = [\"nowhere\"]\n" + cohort, "`prototypes`");
+  bad("name = \"x\"\nanalyses = [\"screening\"]\n", "`cohort`");
+  bad("name = \"x\"\nanalyses = [\"screening\"]\nsurprise = 1\n" + cohort, "`surprise`");
+  bad("name = \"x\"\nanalyses = [\"stability\"]\n[stability]\nparameter = \"lapse_rate\"\nvalues = [2.0]\n" + cohort,
+      "`stability.values`");
+  bad("name = \"x\"\nanalyses = [\"stability\"]\n[stability]\nparameter = \"mood\"\nvalues = [1]\n" + cohort,
+      "`stability.parameter`");
+  bad("name = \"x\"\nanalyses = [\"speed_accuracy\"]\n[budgets]\nresponses = [0.5]\n" + cohort, "`budgets.responses`");
+}
+
+TEST(StudyFile, EveryExampleStudyParses) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(CATRA_TEST_DATA) + "/../../studies")) {
+    if (e.path().extension() != ".toml") continue;
+    auto s = load_study_file(e.path().string());
+    EXPECT_TRUE(s.ok()) << e.path() << ": " << (s.ok() ? "" : s.error().message);
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+}
+
+TEST(StudyJobs, SeedsDependOnPersonRepetitionAndSweepOnly) {
+  auto spec = parse_study_toml(kTinyStudy, "tiny.toml");
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  const std::vector<StudyJob> jobs = plan_jobs(spec.value());
+  ASSERT_EQ(jobs.size(), 16u);
+  for (const StudyJob& a : jobs) {
+    for (const StudyJob& b : jobs) {
+      const bool same_person = a.member == b.member && a.repetition == b.repetition;
+      EXPECT_EQ(a.seed == b.seed, same_person);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace catra
