@@ -124,9 +124,17 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
 
 Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                       std::vector<std::string>* written, ordered_json& summary) {
-  Csv csv({"prototype_strategy", "budget_kind", "budget", "sessions", "mean_responses", "mean_minutes",
-           "dice_median", "dice_q25", "dice_q75", "attenuation_mae_opaque_median", "attenuation_mae_opaque_q25",
-           "attenuation_mae_opaque_q75", "attenuation_mae_median"});
+  // Every map's error (catra score's metrics) as a median across the cohort;
+  // Dice and attenuation with their quartiles, which the charts draw.
+  const std::vector<std::string> other_metrics = {"pupil_error_mm", "area_error_mm2", "centroid_error_mm",
+                                                  "attenuation_coverage90", "beta_mae_opaque",
+                                                  "log_sigma_mae_opaque", "contrast_mae_opaque"};
+  std::vector<std::string> header = {"prototype_strategy", "budget_kind", "budget", "sessions", "mean_responses",
+                                     "mean_minutes", "dice_median", "dice_q25", "dice_q75",
+                                     "attenuation_mae_opaque_median", "attenuation_mae_opaque_q25",
+                                     "attenuation_mae_opaque_q75", "attenuation_mae_median"};
+  for (const std::string& m : other_metrics) header.push_back(m + "_median");
+  Csv csv(header);
   struct Curves {
     Series dice_r, dice_m, att_r, att_m;
   };
@@ -141,6 +149,7 @@ Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std:
                                               : spec.budget_minutes;
       for (double b : budgets) {
         std::vector<double> dice, att, att_all, resp, mins;
+        std::vector<std::vector<double>> others(other_metrics.size());
         for (const json& r : res.results) {
           if (!arm_matches(r, arm)) continue;
           if (label.empty()) label = arm_label(arm, r);
@@ -150,15 +159,22 @@ Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std:
             const double a = get(c["score"], "attenuation_mae_opaque");
             if (std::isfinite(a)) att.push_back(a);
             att_all.push_back(c["score"]["attenuation_mae"].get<double>());
+            for (std::size_t k = 0; k < other_metrics.size(); ++k) {
+              const double v = get(c["score"], other_metrics[k].c_str());
+              if (std::isfinite(v)) others[k].push_back(v);
+            }
             resp.push_back(c["responses"].get<double>());
             mins.push_back(c["minutes"].get<double>());
           }
         }
         if (dice.empty()) continue;
         const Summary d = summarise(dice), a = summarise(att), aa = summarise(att_all), rr = summarise(resp), mm = summarise(mins);
-        csv.add({label, kind, Csv::num(b), std::to_string(d.n), Csv::num(rr.mean), Csv::num(mm.mean), Csv::num(d.median),
-                 Csv::num(d.q25), Csv::num(d.q75), a.n ? Csv::num(a.median) : "", a.n ? Csv::num(a.q25) : "",
-                 a.n ? Csv::num(a.q75) : "", Csv::num(aa.median)});
+        std::vector<std::string> row = {label, kind, Csv::num(b), std::to_string(d.n), Csv::num(rr.mean), Csv::num(mm.mean),
+                                        Csv::num(d.median), Csv::num(d.q25), Csv::num(d.q75),
+                                        a.n ? Csv::num(a.median) : "", a.n ? Csv::num(a.q25) : "",
+                                        a.n ? Csv::num(a.q75) : "", Csv::num(aa.median)};
+        for (const auto& v : others) row.push_back(v.empty() ? "" : Csv::num(summarise(v).median));
+        csv.add(row);
         Series& sd = std::string(kind) == "responses" ? cv.dice_r : cv.dice_m;
         Series& sa = std::string(kind) == "responses" ? cv.att_r : cv.att_m;
         const double x = std::string(kind) == "responses" ? rr.mean : mm.mean;
