@@ -17,17 +17,21 @@ int floor_mod(int a, int k) { return ((a % k) + k) % k; }
 
 }  // namespace
 
-PaperStrategy::PaperStrategy(Prototype prototype, SessionOptions options)
+PaperStrategy::PaperStrategy(Prototype prototype, SessionOptions options, std::unique_ptr<MeasurementMethod> method,
+                             std::string name)
     : prototype_(std::move(prototype)),
       options_(std::move(options)),
       pitch_mm_(scan_pitch_mm(prototype_)),
-      beam_radius_mm_(beam_radius_mm(prototype_, 0)) {}
+      beam_radius_mm_(beam_radius_mm(prototype_, 0)),
+      method_(std::move(method)),
+      name_(std::move(name)),
+      pupil_(method_->pupil()) {}
 
 double PaperStrategy::radius_of(Cell c) const { return glm::length(lens_from_pixel_mm(prototype_, c)); }
 
 double PaperStrategy::known_transmission(Cell c) const {
   const double r = radius_of(c);
-  const double phi = pupil_share(beam_radius_mm_, pupil_.estimate().mean, r);
+  const double phi = pupil_share(beam_radius_mm_, pupil_->radius_mm().mean, r);
   return phi * std::pow(10.0, -kAssumedStilesCrawfordRho * r * r);
 }
 
@@ -41,7 +45,7 @@ Estimate PaperStrategy::attenuation_from_match(Cell test, double x, double se) c
 }
 
 void PaperStrategy::start_scan() {
-  const double r_est = pupil_.estimate().mean;
+  const double r_est = pupil_->radius_mm().mean;
   // Only cells whose footprint lies inside the measured pupil: elsewhere the
   // iris fades the dot, whatever the lens.
   std::vector<Cell> inner;
@@ -138,40 +142,16 @@ void PaperStrategy::after_slow_scan() {
 }
 
 void PaperStrategy::start_brightness(std::size_t k) {
-  StaircaseOptions o;
-  o.start = 0.0;
-  o.initial_step = 0.3;
-  o.min_step = 0.03;
-  o.lower = std::log(1.0 / prototype_.contrast_ratio);
-  o.upper = -o.lower;
-  o.reversals_to_stop = 6;
-  o.max_steps = 30;
-  o.reversals_averaged = 4;
+  const double lo = std::log(1.0 / prototype_.contrast_ratio);
   work_pos_ = k;
-  brightness_.emplace(o);
+  brightness_ = method_->brightness(lo, -lo);
 }
 
 void PaperStrategy::start_psf(std::size_t k) {
   const Cell cell = marked_order_[k];
   const double a = results_[cell].attenuation ? results_[cell].attenuation->mean : 0.3;
-  StaircaseOptions b;
-  b.start = std::clamp(a, 0.05, 0.95);  // the paper: beta starts from the measured attenuation
-  b.initial_step = 0.15;
-  b.min_step = 0.02;
-  b.lower = 0.0;
-  b.upper = 1.0;
-  b.reversals_to_stop = 6;
-  b.max_steps = 30;
-  StaircaseOptions s;
-  s.start = 0.0;  // ln 1 degree
-  s.initial_step = 0.4;
-  s.min_step = 0.04;
-  s.lower = std::log(0.05);
-  s.upper = std::log(10.0);
-  s.reversals_to_stop = 6;
-  s.max_steps = 30;
   work_pos_ = k;
-  psf_.emplace(PsfMatch{Staircase(b), Staircase(s)});
+  psf_ = method_->psf(std::clamp(a, 0.05, 0.95));  // the paper: beta starts from the measured attenuation
 }
 
 void PaperStrategy::advance() {
@@ -195,7 +175,7 @@ void PaperStrategy::advance() {
         continue;
       case Phase::kContrastReference:
         if ((wants(MapKind::kContrast) || (wants(MapKind::kPsf) && !wide_cells_.empty())) && !contrast_reference_) {
-          contrast_.emplace();
+          contrast_ = method_->contrast(options_.contrast_orientations);
           return;
         }
         phase_ = Phase::kContrastCells;
@@ -203,7 +183,7 @@ void PaperStrategy::advance() {
         continue;
       case Phase::kContrastCells:
         if (work_pos_ < wide_cells_.size()) {
-          contrast_.emplace();
+          contrast_ = method_->contrast(options_.contrast_orientations);
           return;
         }
         phase_ = Phase::kDone;
@@ -219,7 +199,7 @@ std::optional<Stimulus> PaperStrategy::next() {
   switch (phase_) {
     case Phase::kPupil:
       s.task = Task::kPupil;
-      s.ring_radius_mm = pupil_.ring_radius_mm();
+      s.ring_radius_mm = pupil_->ring_radius_mm();
       return s;
     case Phase::kScan:
     case Phase::kSlowScan:
@@ -232,7 +212,7 @@ std::optional<Stimulus> PaperStrategy::next() {
       s.task = Task::kBrightness;
       s.cell = marked_order_[work_pos_];
       s.reference_cell = *reference_;
-      const double x = brightness_->current();  // ln(L_ref / L_test)
+      const double x = brightness_->log_ratio();  // ln(L_ref / L_test)
       s.reference_luminance_rel = x <= 0.0 ? std::exp(x) : 1.0;
       s.luminance_rel = x <= 0.0 ? 1.0 : std::exp(-x);
       return s;
@@ -241,8 +221,8 @@ std::optional<Stimulus> PaperStrategy::next() {
       s.task = Task::kPsf;
       s.cell = marked_order_[work_pos_];
       s.reference_cell = *reference_;
-      s.model_beta = psf_->beta.current();
-      s.model_sigma_deg = std::exp(psf_->log_sigma.current());
+      s.model_beta = psf_->model_beta();
+      s.model_sigma_deg = psf_->model_sigma_deg();
       return s;
     case Phase::kContrastReference:
     case Phase::kContrastCells: {
@@ -266,8 +246,8 @@ void PaperStrategy::tell(const Trial& trial) {
   const Response& r = trial.response;
   switch (phase_) {
     case Phase::kPupil:
-      pupil_.tell(r.yes);
-      if (pupil_.done()) start_scan();
+      pupil_->tell(shown.ring_radius_mm, r.yes);
+      if (pupil_->done()) start_scan();
       break;
     case Phase::kScan:
       if (r.yes) faded_.insert(shown.cell);
@@ -279,10 +259,11 @@ void PaperStrategy::tell(const Trial& trial) {
       break;
     case Phase::kBrightness: {
       const double x = std::log(shown.reference_luminance_rel / shown.luminance_rel);
-      brightness_->tell(x, /*too_high=*/!r.yes);
+      brightness_->tell(x, /*test_brighter=*/r.yes);
       if (brightness_->done()) {
         const Cell cell = marked_order_[work_pos_];
-        results_[cell].attenuation = attenuation_from_match(cell, brightness_->estimate(), brightness_->standard_error());
+        const Estimate match = brightness_->match_log_ratio();
+        results_[cell].attenuation = attenuation_from_match(cell, match.mean, match.sd);
         brightness_.reset();
         ++work_pos_;
         advance();
@@ -290,14 +271,13 @@ void PaperStrategy::tell(const Trial& trial) {
       break;
     }
     case Phase::kPsf:
-      psf_->beta.tell(shown.model_beta, /*too_high=*/r.yes);
-      psf_->log_sigma.tell(std::log(shown.model_sigma_deg), /*too_high=*/r.yes2);
-      if (psf_->beta.done() && psf_->log_sigma.done()) {
+      psf_->tell(shown.model_beta, shown.model_sigma_deg, /*model_stronger=*/r.yes, /*model_wider=*/r.yes2);
+      if (psf_->done()) {
         const Cell cell = marked_order_[work_pos_];
         CellResult& res = results_[cell];
-        res.beta = Estimate{psf_->beta.estimate(), psf_->beta.standard_error()};
-        const double sigma = std::exp(psf_->log_sigma.estimate());
-        res.sigma_deg = Estimate{sigma, sigma * psf_->log_sigma.standard_error()};
+        res.beta = psf_->beta();
+        res.sigma_deg = psf_->sigma_deg();
+        const double sigma = res.sigma_deg->mean;
         // The adjustment cannot settle on a halo wider than the fovea: it
         // wanders at or beyond the fovea radius.
         if (sigma >= 0.8 * kAssumedFoveaRadiusDeg) {
@@ -331,10 +311,10 @@ void PaperStrategy::tell(const Trial& trial) {
 MapSet PaperStrategy::maps() const {
   MapSet m;
   m.prototype = prototype_.name;
-  m.strategy = "paper";
+  m.strategy = name_;
   m.seed = options_.seed;
   m.opacity_criterion = options_.opacity_criterion;
-  m.pupil_radius_mm = pupil_.done() ? pupil_.estimate() : Estimate{pupil_.ring_radius_mm(), 1.0};
+  m.pupil_radius_mm = pupil_->radius_mm();
   m.pitch_mm = pitch_mm_;
   m.beam_radius_mm = beam_radius_mm_;
 
@@ -473,7 +453,7 @@ MapSet PaperStrategy::maps() const {
   for (const auto& [cell, res] : results_) wide += res.halo_wider_than_fovea;
   if (wide > 0) m.summary.warnings.push_back("halo wider than the fovea at " + std::to_string(wide) + " cells");
   if (phase_ != Phase::kDone) {
-    m.summary.warnings.push_back("the session ended before the paper's method finished: the maps are partial");
+    m.summary.warnings.push_back("the session ended before the " + name_ + " method finished: the maps are partial");
   }
   return m;
 }

@@ -43,10 +43,8 @@
 
 #include "engine/core/map_set.h"
 #include "engine/optics/prototype.h"
-#include "engine/procedures/ascending_contrast.h"
-#include "engine/procedures/pupil_search.h"
+#include "engine/procedures/measurements.h"
 #include "engine/procedures/strategy.h"
-#include "planner/staircase.h"
 
 namespace catra {
 
@@ -59,7 +57,10 @@ class PaperStrategy final : public Strategy {
   // threshold spans about this much attenuation.
   static constexpr double kUnmarkedAttenuationSd = 0.12;
 
-  PaperStrategy(Prototype prototype, SessionOptions options);
+  // `method` runs each measurement: the paper's adjustment by default; strategy
+  // `quest` is this hierarchy with QUEST+ measurements (`name` = "quest").
+  PaperStrategy(Prototype prototype, SessionOptions options,
+                std::unique_ptr<MeasurementMethod> method = adjustment_method(), std::string name = "paper");
 
   std::optional<Stimulus> next() override;
   void tell(const Trial& trial) override;
@@ -68,10 +69,6 @@ class PaperStrategy final : public Strategy {
  private:
   enum class Phase { kPupil, kScan, kSlowScan, kBrightness, kPsf, kContrastReference, kContrastCells, kDone };
 
-  struct PsfMatch {
-    Staircase beta;
-    Staircase log_sigma;
-  };
   struct CellResult {
     std::optional<Estimate> attenuation;
     std::optional<Estimate> beta;
@@ -98,8 +95,10 @@ class PaperStrategy final : public Strategy {
   double pitch_mm_;
   double beam_radius_mm_;
 
+  std::unique_ptr<MeasurementMethod> method_;
+  std::string name_;
   Phase phase_ = Phase::kPupil;
-  PupilSearch pupil_;
+  std::unique_ptr<PupilMeasure> pupil_;
   int stride_ = 1;                       // scan sub-lattice spacing, in cells
   std::vector<Cell> scan_cells_;         // in raster order
   std::size_t scan_pos_ = 0;
@@ -111,9 +110,9 @@ class PaperStrategy final : public Strategy {
   bool reference_is_clear_ = true;
 
   std::size_t work_pos_ = 0;             // index into marked_order_ / wide_cells_
-  std::optional<Staircase> brightness_;
-  std::optional<PsfMatch> psf_;
-  std::optional<AscendingContrast> contrast_;
+  std::unique_ptr<MatchMeasure> brightness_;
+  std::unique_ptr<PsfMeasure> psf_;
+  std::unique_ptr<ContrastMeasure> contrast_;
   std::optional<Estimate> contrast_reference_;
   std::vector<Cell> wide_cells_;
   std::map<Cell, CellResult> results_;
