@@ -10,7 +10,10 @@
 // or luminance give the same people with the same opacities.
 #include "studies/cohort.h"
 
+#include "observers/eye_toml.h"
+
 #include <algorithm>
+#include <filesystem>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -559,6 +562,23 @@ double healthy_log_straylight(double age_years) {
 
 Result<CohortSpec> parse_cohort(ConfigTable& table) {
   CohortSpec spec;
+  auto files = table.strings("eye_files");
+  CATRA_TRY(files);
+  if (files.value()) {
+    // Given eyes, resolved relative to the study file.
+    const std::filesystem::path base = std::filesystem::path(table.file()).parent_path();
+    for (const std::string& f : *files.value()) {
+      const std::string path = (base / f).lexically_normal().string();
+      auto eye = load_eye_file(path);
+      if (!eye.ok()) return table.error("eye_files", eye.error().message);
+      spec.eye_files.push_back(path);
+    }
+    if (spec.eye_files.empty()) return table.error("eye_files", "must name at least one eye file");
+    if (table.has("size") || table.has("types")) {
+      return table.error("eye_files", "a cohort is either given as eye files or drawn (size, types), not both");
+    }
+    spec.size = static_cast<int>(spec.eye_files.size());
+  }
   auto size = table.integer("size");
   CATRA_TRY(size);
   if (size.value()) {
@@ -609,6 +629,30 @@ Result<CohortSpec> parse_cohort(ConfigTable& table) {
 }
 
 std::vector<CohortMember> draw_cohort(const CohortSpec& spec, std::uint64_t seed) {
+  if (!spec.eye_files.empty()) {
+    std::vector<CohortMember> given;
+    for (std::size_t k = 0; k < spec.eye_files.size(); ++k) {
+      auto eye = load_eye_file(spec.eye_files[k]);
+      CATRA_CHECK(eye.ok(), "eye files are checked when the study file is read");
+      CohortMember m;
+      m.index = static_cast<int>(k);
+      m.id = eye->name;
+      // A given eye has no drawn type; "healthy" when it has no opacity.
+      m.type = eye->regions.empty() ? CataractType::kHealthy : CataractType::kMixed;
+      m.eye_toml = eye->source_text;
+      m.eye = eye.value();
+      if (spec.density_scale != 1.0) {
+        for (Region& r : m.eye.regions) {
+          const double absorbed = std::min(1.0, (1.0 - r.transmission - r.scatter) * spec.density_scale);
+          r.scatter = std::min(1.0 - absorbed, r.scatter * spec.density_scale);
+          r.transmission = std::max(0.0, 1.0 - absorbed - r.scatter);
+        }
+        m.eye_toml = eye_to_toml(m.eye, "given eye " + m.id + ", density x " + std::to_string(spec.density_scale));
+      }
+      given.push_back(std::move(m));
+    }
+    return given;
+  }
   // parse_cohort's rules; a spec built in code must keep them too.
   CATRA_CHECK(spec.size >= 1, "cohort size must be >= 1");
   double total = 0.0;

@@ -36,6 +36,9 @@ struct CohortSpec {
   // Density multiplier applied to every member's opacities' scatter and
   // absorption (1 = as drawn); the stability sweep of density uses it.
   double density_scale = 1.0;
+  // Instead of drawing: these eye files are the cohort (the example eyes, a
+  // clinic's own set). Paths as resolved when the study file was read.
+  std::vector<std::string> eye_files;
 };
 
 // Reads the [cohort] table of a study file (keys as in CohortSpec: size,

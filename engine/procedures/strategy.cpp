@@ -4,6 +4,7 @@
 
 #include "engine/core/config_table.h"
 #include "engine/procedures/paper_strategy.h"
+#include "engine/procedures/quest_method.h"
 
 namespace catra {
 
@@ -55,17 +56,18 @@ Status SessionOptions::validate(const Prototype& p) const {
   return {};
 }
 
-std::vector<std::string> strategy_names() { return {"paper"}; }
+std::vector<std::string> strategy_names() { return {"paper", "quest"}; }
 
 Result<std::unique_ptr<Strategy>> make_strategy(const Prototype& prototype, const SessionOptions& options) {
   CATRA_TRY(options.validate(prototype));
   SessionOptions o = options;
   if (o.maps.empty()) o.maps = measurable_maps(prototype);
   if (o.strategy == "paper") return std::unique_ptr<Strategy>(new PaperStrategy(prototype, o));
-  if (o.strategy == "quest" || o.strategy == "bayes") {
-    return Error{"--strategy: `" + o.strategy + "` is not built yet (issues 4 and 5); available: paper"};
+  if (o.strategy == "quest") {
+    return std::unique_ptr<Strategy>(new PaperStrategy(prototype, o, std::make_unique<QuestMethod>(prototype), "quest"));
   }
-  return Error{"--strategy: unknown strategy `" + o.strategy + "` (available: paper)"};
+  if (o.strategy == "bayes") return Error{"--strategy: `bayes` is not built yet (issue 5); available: paper, quest"};
+  return Error{"--strategy: unknown strategy `" + o.strategy + "` (available: paper, quest)"};
 }
 
 }  // namespace catra
