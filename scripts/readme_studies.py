@@ -3,10 +3,10 @@
 
     python3 scripts/readme_studies.py
 
-runs `catra study run studies/speed-accuracy.toml` and
-`catra study run studies/repeatability.toml` (into catra-out/), copies the
-speed-against-accuracy charts to docs/images/, and replaces the repeatability
-table between the README's markers.
+runs `catra study run` on studies/speed-accuracy.toml, repeatability.toml and
+quest-vs-paper.toml (into catra-out/), copies the speed-against-accuracy
+charts to docs/images/, and replaces the repeatability and quest-against-paper
+tables between the README's markers.
 """
 import csv
 import pathlib
@@ -17,6 +17,32 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CATRA = ROOT / "build/apps/catra"
 BEGIN, END = "<!-- repeatability:begin -->", "<!-- repeatability:end -->"
+QBEGIN, QEND = "<!-- quest-vs-paper:begin -->", "<!-- quest-vs-paper:end -->"
+
+
+def replace_between(text, begin, end, body):
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return head + begin + "\n" + body + "\n" + end + tail
+
+
+def quest_vs_paper_table(out):
+    """Final checkpoint of every session: eye by eye, paper against quest."""
+    rows = [r for r in csv.DictReader(open(out / "sessions.csv")) if r["checkpoint"] == "final"]
+    by = {}
+    for r in rows:
+        by.setdefault((r["member"], r["prototype"]), {})[r["strategy"]] = r
+    f = lambda x, d=3: f"{float(x):.{d}f}" if x else "-"
+    lines = ["| eye | prototype | responses paper / quest | minutes paper / quest | Dice paper / quest | attenuation error, opaque cells | beta error | log sigma error | contrast error |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for (eye, proto), s in by.items():
+        p, q = s.get("paper"), s.get("quest")
+        if not p or not q:
+            continue
+        pair = lambda k, d=3: f"{f(p[k], d)} / {f(q[k], d)}"
+        lines.append(f"| {eye} | {proto} | {p['responses']} / {q['responses']} | {pair('minutes', 1)} | {pair('opacity_dice')} | "
+                     f"{pair('attenuation_mae_opaque')} | {pair('beta_mae_opaque')} | {pair('log_sigma_mae_opaque')} | {pair('contrast_mae_opaque')} |")
+    return "\n".join(lines)
 
 
 def study(name):
@@ -42,11 +68,11 @@ def main():
         lines.append(f"| {r['measure']} ({r['unit']}) | {r['subjects']} x {r['repeats']} | {f(r['within_subject_sd'])} | "
                      f"{f(r['coefficient_of_repeatability'])} | {f(r['icc'])} | {f(r['bland_altman_mean_difference'])} | "
                      f"{f(r['bland_altman_lower_limit'])} .. {f(r['bland_altman_upper_limit'])} |")
+    qvp = study("quest-vs-paper")
     readme = ROOT / "README.md"
-    text = readme.read_text()
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(head + BEGIN + "\n" + "\n".join(lines) + "\n" + END + tail)
+    text = replace_between(readme.read_text(), BEGIN, END, "\n".join(lines))
+    text = replace_between(text, QBEGIN, QEND, quest_vs_paper_table(qvp))
+    readme.write_text(text)
     print("updated README.md and docs/images/")
 
 
