@@ -31,6 +31,9 @@ json deterministic_part(const std::string& maps_path) {
 int count_rows(const std::string& db_path, const char* sql) {
   sqlite3* db = nullptr;
   EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  // A live session may hold the write lock for a moment (or still be creating
+  // the file): wait rather than fail.
+  sqlite3_busy_timeout(db, 10000);
   sqlite3_stmt* st = nullptr;
   EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &st, nullptr), SQLITE_OK);
   int n = -1;
