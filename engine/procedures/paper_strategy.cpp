@@ -113,10 +113,17 @@ void PaperStrategy::after_slow_scan() {
     phase_ = Phase::kDone;
     return;
   }
-  // Reference: the clear scanned cell farthest from every mark.
+  // Reference: the clear scanned cell farthest from every mark, among those
+  // whose beam stays inside the pupil even if the measured radius is two SDs
+  // too large (a reference the iris dims makes every match too bright).
+  const Estimate pupil = pupil_->radius_mm();
+  const double safe_radius_mm = pupil.mean - 2.0 * pupil.sd - beam_radius_mm_;
+  bool any_safe = false;
+  for (const Cell& c : scan_cells_) any_safe |= !marked_.count(c) && radius_of(c) <= safe_radius_mm;
   double best = -1.0;
   for (const Cell& c : scan_cells_) {
     if (marked_.count(c)) continue;
+    if (any_safe && radius_of(c) > safe_radius_mm) continue;
     double nearest = std::numeric_limits<double>::infinity();
     for (const Cell& m : marked_order_) {
       nearest = std::min(nearest, glm::length(lens_from_pixel_mm(prototype_, c) - lens_from_pixel_mm(prototype_, m)));

@@ -10,7 +10,8 @@
 //  3. If anything faded, the scan slows down over the faded positions and
 //     their neighbours, and the person marks where the dot fades (Figure 4c).
 //  4. Brightness matching by adjustment at each marked cell against the clear
-//     cell farthest from the marks (Figure 4d).
+//     cell farthest from the marks (Figure 4d), among the cells whose beam
+//     stays inside the pupil with a margin of two SDs of its measured radius.
 //  5. On a prototype with a programmable near layer: PSF matching by
 //     adjusting beta and sigma at each marked cell (Figure 4f), and the
 //     contrast test (Figure 4e) where the halo is wider than the fovea; the
