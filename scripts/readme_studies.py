@@ -47,6 +47,8 @@ def quest_vs_paper_table(out):
 
 def study(name):
     out = ROOT / "catra-out" / name
+    # Start afresh: a study folder resumes, and old records would be reused.
+    shutil.rmtree(out, ignore_errors=True)
     r = subprocess.run([str(CATRA), "study", "run", str(ROOT / "studies" / f"{name}.toml"), "--out", str(out), "--quiet"])
     if r.returncode != 0:
         sys.exit(f"study {name} failed")
