@@ -1,4 +1,4 @@
 catra_library(catra_engine_core engine/core
   SOURCES rng.cpp config_table.cpp task.cpp atomic_file.cpp
-  DEPS Boost::headers glm::glm tomlplusplus::tomlplusplus)
+  DEPS catra_planner Boost::headers glm::glm tomlplusplus::tomlplusplus)
 target_compile_definitions(catra_engine_core PUBLIC GLM_FORCE_XYZW_ONLY)

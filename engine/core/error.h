@@ -11,44 +11,18 @@
 #include <utility>
 #include <variant>
 
+#include "planner/planner_error.h"
+
 namespace catra {
 
-// Bad input. `message` names the file, key or option and the rule it breaks.
-struct Error {
-  std::string message;
-};
-
-// Either a value or an Error; `ok()` says which.
+// One error type for the whole project. It is defined in planner/ (which may
+// include nothing of the engine) and used here under the engine's names:
+// Error (bad input, its message naming file, key or option and rule),
+// Result<T> (a value or an Error) and Status (a Result without a value).
+using Error = planner::Error;
 template <class T>
-class Result {
- public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
-  Result(Error error) : v_(std::move(error)) {}  // NOLINT
-  bool ok() const { return v_.index() == 0; }
-  T& value() & { return std::get<0>(v_); }
-  const T& value() const& { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
-  const Error& error() const { return std::get<1>(v_); }
-  T* operator->() { return &value(); }
-  const T* operator->() const { return &value(); }
-  T& operator*() & { return value(); }
-  const T& operator*() const& { return value(); }
-
- private:
-  std::variant<T, Error> v_;
-};
-
-// A Result without a value.
-class Status {
- public:
-  Status() = default;
-  Status(Error error) : error_(std::move(error)) {}  // NOLINT
-  bool ok() const { return !error_.has_value(); }
-  const Error& error() const { return *error_; }
-
- private:
-  std::optional<Error> error_;
-};
+using Result = planner::Result<T>;
+using Status = planner::Status;
 
 [[noreturn]] inline void check_failed(const char* expr, const char* file, int line,
                                       const std::string& what) {
