@@ -19,7 +19,7 @@ const char* kTinyStudy = R"(
 name = "tiny"
 description = "a small study for tests"
 seed = 11
-strategies = ["paper"]
+strategies = ["paper", "quest"]
 prototypes = ["phone", "dual_lcd"]
 repetitions = 2
 analyses = ["speed_accuracy", "repeatability", "screening", "paper_replication"]
@@ -64,9 +64,9 @@ TEST_F(Study, WritesEveryAnalysis) {
                         "speed_accuracy_dice_vs_responses.svg", "screening_roc.png", "study.toml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ + "/t1/" + f)) << f;
   }
-  // 4 members x 2 prototypes x 2 repetitions sessions, each an eye file away from a rerun.
+  // 4 members x 2 prototypes x 2 strategies x 2 repetitions sessions, each an eye file away from a rerun.
   const auto summary = nlohmann::json::parse(test::read_text(dir_ + "/t1/summary.json"));
-  EXPECT_EQ(summary["sessions"], 16);
+  EXPECT_EQ(summary["sessions"], 32);
   int eyes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir_ + "/t1/cohort")) eyes += e.path().extension() == ".toml";
   EXPECT_EQ(eyes, 4);
@@ -74,7 +74,7 @@ TEST_F(Study, WritesEveryAnalysis) {
   std::ifstream csv(dir_ + "/t1/sessions.csv");
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
-  EXPECT_EQ(lines, 1 + 16 * 6);
+  EXPECT_EQ(lines, 1 + 32 * 6);
 }
 
 TEST_F(Study, ByteIdenticalWhateverTheThreadCount) {
@@ -103,7 +103,7 @@ TEST_F(Study, AStoppedStudyPicksUpWhereItStopped) {
   for (const char* f : {"sessions.csv", "summary.json", "speed_accuracy.csv"}) std::filesystem::remove(part + "/" + f);
   auto r = test::run_catra("study run " + file_ + " --out " + part + " --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("8 from an earlier run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("16 from an earlier run"), std::string::npos) << r.out;
   EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(part));
 }
 
@@ -172,7 +172,7 @@ TEST(StudyJobs, SeedsDependOnPersonRepetitionAndSweepOnly) {
   auto spec = parse_study_toml(kTinyStudy, "tiny.toml");
   ASSERT_TRUE(spec.ok()) << spec.error().message;
   const std::vector<StudyJob> jobs = plan_jobs(spec.value());
-  ASSERT_EQ(jobs.size(), 16u);
+  ASSERT_EQ(jobs.size(), 32u);
   for (const StudyJob& a : jobs) {
     for (const StudyJob& b : jobs) {
       const bool same_person = a.member == b.member && a.repetition == b.repetition;
