@@ -251,7 +251,7 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--observer", a->observer, "simulated | simulated-through-display | human")->capture_default_str();
   cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
   cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
-  cmd->add_option("--strategy", a->strategy, "paper (the paper's hierarchical method)")->capture_default_str();
+  cmd->add_option("--strategy", a->strategy, "paper (the paper's hierarchical method, by adjustment) | quest (the same hierarchy, every measurement QUEST+)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder (default: catra-out/EYE-PROTOTYPE-STRATEGY-seedN)");
   cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log");

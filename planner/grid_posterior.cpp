@@ -379,20 +379,28 @@ std::vector<double> GridPosterior::marginal(std::size_t i) const {
 }
 
 double GridPosterior::mean(std::size_t i) const {
-  const std::vector<double> m = marginal(i);
   const std::vector<double>& v = spec_.parameters[i].values;
-  double mu = 0.0;
-  for (std::size_t j = 0; j < m.size(); ++j) mu += m[j] * v[j];
-  return mu;
+  if (v.size() == 1) return v[0];  // a fixed parameter: exactly its value
+  const std::vector<double> m = marginal(i);
+  double mu = 0.0, mass = 0.0;
+  for (std::size_t j = 0; j < m.size(); ++j) {
+    mu += m[j] * v[j];
+    mass += m[j];
+  }
+  return mu / mass;  // divided by the mass, which rounding leaves a few ulps from 1
 }
 
 double GridPosterior::sd(std::size_t i) const {
-  const std::vector<double> m = marginal(i);
   const std::vector<double>& v = spec_.parameters[i].values;
+  if (v.size() == 1) return 0.0;
+  const std::vector<double> m = marginal(i);
   const double mu = mean(i);
-  double var = 0.0;
-  for (std::size_t j = 0; j < m.size(); ++j) var += m[j] * (v[j] - mu) * (v[j] - mu);
-  return std::sqrt(var);
+  double var = 0.0, mass = 0.0;
+  for (std::size_t j = 0; j < m.size(); ++j) {
+    var += m[j] * (v[j] - mu) * (v[j] - mu);
+    mass += m[j];
+  }
+  return std::sqrt(var / mass);
 }
 
 double GridPosterior::quantile(std::size_t i, double q) const {
