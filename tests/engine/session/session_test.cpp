@@ -28,17 +28,20 @@ json deterministic_part(const std::string& maps_path) {
   return j;
 }
 
+// The single integer a query returns, or -1 when it cannot be read (yet): a
+// live session may still be creating its schema, or hold the write lock for a
+// moment. Callers assert on the number.
 int count_rows(const std::string& db_path, const char* sql) {
   sqlite3* db = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  // A live session may hold the write lock for a moment (or still be creating
-  // the file): wait rather than fail.
-  sqlite3_busy_timeout(db, 10000);
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &st, nullptr), SQLITE_OK);
   int n = -1;
-  if (sqlite3_step(st) == SQLITE_ROW) n = sqlite3_column_int(st, 0);
-  sqlite3_finalize(st);
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 10000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
+      n = sqlite3_column_int(st, 0);
+    }
+    sqlite3_finalize(st);
+  }
   sqlite3_close(db);
   return n;
 }
