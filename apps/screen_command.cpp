@@ -64,16 +64,8 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
       << m.summary.opacity_centroid_mm->y << ") mm";
   }
   o << "\n" << std::setprecision(2);
-  double sum = 0.0;
-  int n = 0;
-  for (const CellMaps& c : m.cells) {
-    if (c.p_opaque >= 0.5 && c.attenuation) {
-      sum += c.attenuation->mean;
-      ++n;
-    }
-  }
-  if (n > 0) {
-    const double a = sum / n;
+  if (const std::optional<double> mean = mean_attenuation_in_opacity(m)) {
+    const double a = *mean;
     o << "  mean attenuation   " << a << " in the opacity (needs " << std::setprecision(0)
       << 100.0 * (1.0 / (1.0 - a) - 1.0) << "% more light)\n" << std::setprecision(2);
   } else {

@@ -574,19 +574,7 @@ Status write_session_repeatability(const std::vector<std::string>& session_dirs,
     auto m = read_maps_file(d + "/maps.json");
     if (!m.ok()) return Error{"--sessions: " + m.error().message};
     const MapSet& maps = m.value();
-    double sum = 0.0;
-    int n = 0;
-    for (const CellMaps& c : maps.cells) {
-      if (c.p_opaque >= 0.5 && c.attenuation) {
-        sum += c.attenuation->mean;
-        ++n;
-      }
-    }
-    json e;
-    e["opacity_area_mm2"] = maps.summary.opacity_area_mm2;
-    e["centroid_mm"] = maps.summary.opacity_centroid_mm ? json::array({maps.summary.opacity_centroid_mm->x, maps.summary.opacity_centroid_mm->y}) : json(nullptr);
-    e["mean_attenuation_opaque"] = n ? json(sum / n) : json(nullptr);
-    arms_map[maps.prototype + " / " + maps.strategy][maps.eye].push_back(e);
+    arms_map[maps.prototype + " / " + maps.strategy][maps.eye].push_back(estimate_summary(maps));
   }
   Csv csv = repeatability_csv();
   ordered_json out = ordered_json::array();

@@ -78,26 +78,23 @@ std::vector<CohortMember> cohort_for(const StudySpec& spec, int sweep) {
 
 namespace {
 
+}  // namespace
+
 ordered_json estimate_summary(const MapSet& m) {
-  double sum = 0.0;
-  int n = 0;
-  for (const CellMaps& c : m.cells) {
-    if (c.p_opaque >= 0.5 && c.attenuation) {
-      sum += c.attenuation->mean;
-      ++n;
-    }
-  }
+  const std::optional<double> mean_attenuation = mean_attenuation_in_opacity(m);
   ordered_json e;
   e["opacity_area_mm2"] = m.summary.opacity_area_mm2;
   e["centroid_mm"] = m.summary.opacity_centroid_mm
                          ? ordered_json::array({m.summary.opacity_centroid_mm->x, m.summary.opacity_centroid_mm->y})
                          : ordered_json(nullptr);
-  e["mean_attenuation_opaque"] = n ? ordered_json(sum / n) : ordered_json(nullptr);
+  e["mean_attenuation_opaque"] = mean_attenuation ? ordered_json(*mean_attenuation) : ordered_json(nullptr);
   e["cataract_p"] = m.summary.cataract_p;
   e["cataract_present"] = m.summary.cataract_decision;
   e["pupil_radius_mm"] = m.pupil_radius_mm.mean;
   return e;
 }
+
+namespace {
 
 ordered_json checkpoint(const char* kind, double budget, const MapSet& maps, const MapSet& truth) {
   ordered_json c;

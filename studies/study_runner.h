@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/error.h"
+#include "engine/core/map_set.h"
 #include "studies/cohort.h"
 #include "studies/study_file.h"
 
@@ -52,6 +53,10 @@ struct StudyResults {
   std::vector<nlohmann::ordered_json> results;  // one per job, in job order (rank 0 only)
   int resumed = 0;                              // jobs taken from an earlier run
 };
+
+// The headline figures of a map set as a study records them: opacity area
+// and centroid, mean attenuation in the opacity, cataract_present, pupil.
+nlohmann::ordered_json estimate_summary(const MapSet& maps);
 
 // One job: the session, its checkpoints, the truth. Pure: the same job gives
 // the same record.

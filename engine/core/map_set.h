@@ -62,4 +62,20 @@ struct MapSet {
   std::optional<PlannerTiming> planner_ms;
 };
 
+// Mean estimated attenuation over the cells estimated opaque (p_opaque >=
+// 0.5); absent when none is. The "mean attenuation in the opacity" of
+// summaries and studies.
+inline std::optional<double> mean_attenuation_in_opacity(const MapSet& m) {
+  double sum = 0.0;
+  int n = 0;
+  for (const CellMaps& c : m.cells) {
+    if (c.p_opaque >= 0.5 && c.attenuation) {
+      sum += c.attenuation->mean;
+      ++n;
+    }
+  }
+  if (n == 0) return std::nullopt;
+  return sum / n;
+}
+
 }  // namespace catra
