@@ -30,7 +30,11 @@ struct ScreenArgs {
   std::string observer = "simulated";
   std::string eye;
   std::string prototype = "phone";
-  std::string strategy = "paper";
+  std::string strategy = "bayes";
+  double max_minutes = 0.0;
+  std::string targets;
+  std::string bayes_prior = "sparse";
+  std::string bayes_inference = "quadrature";
   std::uint64_t seed = 1;
   std::string out;
   std::string resume;
@@ -154,6 +158,12 @@ int run_screen(const ScreenArgs& a) {
     options.opacity_criterion = a.criterion;
     if (a.max_responses > 0) options.max_responses = a.max_responses;
     options.screen = a.screen;
+    if (a.max_minutes > 0.0) options.max_minutes = a.max_minutes;
+    options.bayes_prior = a.bayes_prior;
+    options.bayes_inference = a.bayes_inference;
+    if (!a.targets.empty()) {
+      if (Status s = parse_targets(a.targets, options); !s.ok()) return bad_input(s.error().message);
+    }
     options.scan_points = a.scan_points;
     options.scan_dwell_s = a.scan_dwell_s;
     if (Status s = options.validate(proto); !s.ok()) return bad_input(s.error().message);
@@ -243,12 +253,19 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--observer", a->observer, "simulated | simulated-through-display | human")->capture_default_str();
   cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
   cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
-  cmd->add_option("--strategy", a->strategy, "paper (the paper's hierarchical method, by adjustment) | quest (the same hierarchy, every measurement QUEST+)")->capture_default_str();
+  cmd->add_option("--strategy", a->strategy, "bayes (one posterior over the lens, each question chosen by global look-ahead) | paper (the paper's hierarchical method, by adjustment) | quest (the same hierarchy, every measurement QUEST+)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder (default: catra-out/EYE-PROTOTYPE-STRATEGY-seedN)");
   cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log");
   cmd->add_option("--max-responses", a->max_responses, "Stop after this many responses");
-  cmd->add_flag("--screen", a->screen, "Stop as soon as cataract_present is decided");
+  cmd->add_option("--max-minutes", a->max_minutes, "Stop once the session has taken this many (simulated) minutes");
+  cmd->add_flag("--screen", a->screen, "Stop as soon as cataract_present is decided (bayes: either way at 95%)");
+  cmd->add_option("--targets", a->targets,
+                  "bayes: stop once every map meets its target, e.g. opacity=0.05,attenuation=0.05,psf_beta=0.05,"
+                  "psf_log_sigma=0.15,contrast=0.02 (opacity: expected misclassified cells per opaque cell; the "
+                  "others: posterior SD)");
+  cmd->add_option("--bayes-prior", a->bayes_prior, "bayes: sparse (clear lens, occasional blobs) | stationary")->capture_default_str();
+  cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--display", a->display, "none | offscreen | window")->capture_default_str();
@@ -262,7 +279,7 @@ CommandRun add_screen_command(CLI::App& app) {
   CLI::Option* resume = cmd->get_option("--resume");
   for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
                            "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
-                           "--display"}) {
+                           "--display", "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference"}) {
     resume->excludes(cmd->get_option(name));
   }
   return [a]() { return run_screen(*a); };

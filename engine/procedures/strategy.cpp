@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "engine/core/config_table.h"
+#include "engine/procedures/bayes_strategy.h"
 #include "engine/procedures/paper_strategy.h"
 #include "engine/procedures/quest_method.h"
 
@@ -53,10 +54,47 @@ Status SessionOptions::validate(const Prototype& p) const {
   if (scan_points > 0 && scan_points < 4) return Error{"--scan-points: must be 0 (every cell) or at least 4"};
   if (!(scan_dwell_s > 0.0)) return Error{"--scan-dwell: must be > 0 seconds"};
   if (contrast_orientations < 2) return Error{"contrast orientations: must be >= 2"};
+  if (max_minutes && !(*max_minutes > 0.0)) return Error{"--max-minutes: must be > 0"};
+  if (bayes_prior != "sparse" && bayes_prior != "stationary") {
+    return Error{"--bayes-prior: must be sparse or stationary (got \"" + bayes_prior + "\")"};
+  }
+  if (bayes_inference != "quadrature" && bayes_inference != "linearised") {
+    return Error{"--bayes-inference: must be quadrature or linearised (got \"" + bayes_inference + "\")"};
+  }
+  for (const auto& [name, v] : {std::pair<const char*, double>{"opacity", target_misclassified_share},
+                                {"attenuation", target_attenuation_sd}, {"psf_beta", target_beta_sd},
+                                {"psf_log_sigma", target_log_sigma_sd}, {"contrast", target_contrast_sd}}) {
+    if (!(v > 0.0 && v < 1.0)) return Error{std::string("--targets: ") + name + " must be in (0, 1) (got " + format_number(v) + ")"};
+  }
   return {};
 }
 
-std::vector<std::string> strategy_names() { return {"paper", "quest"}; }
+Status parse_targets(const std::string& list, SessionOptions& o) {
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) return Error{"--targets: \"" + item + "\" is not NAME=VALUE"};
+    const std::string name = item.substr(0, eq);
+    double v = 0.0;
+    try {
+      std::size_t used = 0;
+      v = std::stod(item.substr(eq + 1), &used);
+      if (used != item.size() - eq - 1) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      return Error{"--targets: " + name + ": \"" + item.substr(eq + 1) + "\" is not a number"};
+    }
+    if (name == "opacity") o.target_misclassified_share = v;
+    else if (name == "attenuation") o.target_attenuation_sd = v;
+    else if (name == "psf_beta") o.target_beta_sd = v;
+    else if (name == "psf_log_sigma") o.target_log_sigma_sd = v;
+    else if (name == "contrast") o.target_contrast_sd = v;
+    else return Error{"--targets: unknown map \"" + name + "\" (known: opacity, attenuation, psf_beta, psf_log_sigma, contrast)"};
+  }
+  return {};
+}
+
+std::vector<std::string> strategy_names() { return {"bayes", "paper", "quest"}; }
 
 Result<std::unique_ptr<Strategy>> make_strategy(const Prototype& prototype, const SessionOptions& options) {
   CATRA_TRY(options.validate(prototype));
@@ -66,8 +104,8 @@ Result<std::unique_ptr<Strategy>> make_strategy(const Prototype& prototype, cons
   if (o.strategy == "quest") {
     return std::unique_ptr<Strategy>(new PaperStrategy(prototype, o, std::make_unique<QuestMethod>(prototype), "quest"));
   }
-  if (o.strategy == "bayes") return Error{"--strategy: `bayes` is not built yet (issue 5); available: paper, quest"};
-  return Error{"--strategy: unknown strategy `" + o.strategy + "` (available: paper, quest)"};
+  if (o.strategy == "bayes") return std::unique_ptr<Strategy>(new BayesStrategy(prototype, o));
+  return Error{"--strategy: unknown strategy `" + o.strategy + "` (available: bayes, paper, quest)"};
 }
 
 }  // namespace catra

@@ -28,7 +28,7 @@ Result<std::set<MapKind>> parse_map_kinds(const std::string& list);
 std::set<MapKind> measurable_maps(const Prototype& prototype);
 
 struct SessionOptions {
-  std::string strategy = "paper";
+  std::string strategy = "bayes";
   std::uint64_t seed = 1;
   std::set<MapKind> maps;                 // empty: all the prototype can measure
   double opacity_criterion = 0.2;
@@ -38,6 +38,18 @@ struct SessionOptions {
   double scan_dwell_s = 0.5;              // automatic scan: time a position stays up
   double slow_scan_dwell_s = 1.0;         // the slowed, confirming scan (the paper's Fig. 4c)
   int contrast_orientations = 4;
+  std::optional<double> max_minutes;      // simulated session-time budget
+
+  // Strategy bayes (bayes_strategy.h): the prior ("sparse" | "stationary"),
+  // the update ("quadrature" | "linearised") and the target uncertainty of
+  // each map, at which the session stops.
+  std::string bayes_prior = "sparse";
+  std::string bayes_inference = "quadrature";
+  double target_misclassified_share = 0.15;  // expected misclassified cells / expected opaque cells
+  double target_attenuation_sd = 0.05;       // RMS posterior SD over the opacity
+  double target_beta_sd = 0.05;
+  double target_log_sigma_sd = 0.15;
+  double target_contrast_sd = 0.02;
 
   // Checks ranges; messages name the option.
   Status validate(const Prototype& prototype) const;
@@ -54,6 +66,10 @@ class Strategy {
   // Response counts, duration and timing are filled by the session.
   virtual MapSet maps() const = 0;
 };
+
+// Parses "opacity=0.05,attenuation=0.05,psf_beta=..,psf_log_sigma=..,contrast=.." into the
+// bayes targets of `options`; an Error names the bad entry.
+Status parse_targets(const std::string& list, SessionOptions& options);
 
 // The registry: one entry per strategy.
 std::vector<std::string> strategy_names();

@@ -16,6 +16,12 @@ nlohmann::ordered_json options_to_json(const SessionOptions& o) {
   j["scan_dwell_s"] = o.scan_dwell_s;
   j["slow_scan_dwell_s"] = o.slow_scan_dwell_s;
   j["contrast_orientations"] = o.contrast_orientations;
+  j["max_minutes"] = o.max_minutes ? nlohmann::ordered_json(*o.max_minutes) : nlohmann::ordered_json(nullptr);
+  j["bayes_prior"] = o.bayes_prior;
+  j["bayes_inference"] = o.bayes_inference;
+  j["targets"] = {{"opacity", o.target_misclassified_share}, {"attenuation", o.target_attenuation_sd},
+                  {"psf_beta", o.target_beta_sd}, {"psf_log_sigma", o.target_log_sigma_sd},
+                  {"contrast", o.target_contrast_sd}};
   return j;
 }
 
@@ -37,6 +43,18 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
   o.scan_dwell_s = j.at("scan_dwell_s").get<double>();
   o.slow_scan_dwell_s = j.at("slow_scan_dwell_s").get<double>();
   o.contrast_orientations = j.at("contrast_orientations").get<int>();
+  // Logs written before strategy bayes lack these keys: the defaults then.
+  if (j.contains("max_minutes") && !j.at("max_minutes").is_null()) o.max_minutes = j.at("max_minutes").get<double>();
+  if (j.contains("bayes_prior")) o.bayes_prior = j.at("bayes_prior").get<std::string>();
+  if (j.contains("bayes_inference")) o.bayes_inference = j.at("bayes_inference").get<std::string>();
+  if (j.contains("targets")) {
+    const auto& t = j.at("targets");
+    o.target_misclassified_share = t.at("opacity").get<double>();
+    o.target_attenuation_sd = t.at("attenuation").get<double>();
+    o.target_beta_sd = t.at("psf_beta").get<double>();
+    o.target_log_sigma_sd = t.at("psf_log_sigma").get<double>();
+    o.target_contrast_sd = t.at("contrast").get<double>();
+  }
   return o;
 } catch (const nlohmann::json::exception& e) {
   return Error{std::string("session log: malformed options (") + e.what() + ")"};

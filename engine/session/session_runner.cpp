@@ -39,6 +39,10 @@ Result<SessionResult> SessionRunner::run(const std::function<void(const SessionP
       result.stop_reason = "max-responses";
       break;
     }
+    if (options_.max_minutes && !trials_.empty() && trials_.back().session_time_s >= *options_.max_minutes * 60.0) {
+      result.stop_reason = "max-minutes";
+      break;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const std::optional<Stimulus> asked = strategy_.next();
     const double planner_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -1,0 +1,830 @@
+// The posterior and planner of strategy `bayes`; the model and the score are
+// described in bayes_strategy.h, the update in planner/gaussian_field.h.
+#include "engine/procedures/bayes_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/special_functions/owens_t.hpp>
+#include <glm/geometric.hpp>
+
+#include "engine/core/rng.h"
+#include "engine/optics/geometry.h"
+#include "planner/gaussian_field.h"
+
+namespace catra {
+
+namespace {
+
+using planner::BinaryObservation;
+using planner::GaussianField;
+using planner::LinearForm;
+using planner::std_normal_cdf;
+using planner::std_normal_pdf;
+
+// Population values the likelihood assumes (eye-model.md 6; cohort spreads
+// folded in, studies/cohort-sources.md).
+constexpr double kLapse = 0.04;
+constexpr double kFadingThreshold = 0.3;
+const double kFadingSd = std::sqrt(0.08 * 0.08 + 0.05 * 0.05);
+const double kWeber = std::sqrt(0.08 * 0.08 + 0.04 * 0.04);
+constexpr double kRhoMean = 0.05;
+constexpr double kRhoSd = 0.01;
+constexpr double kResponseTimeS = 1.2;
+constexpr double kFoveaRadiusDeg = 2.5;
+const double kLn10 = std::log(10.0);
+// Prior odds of H1 (opacities) against H0 (none): even, as a screening
+// device should start.
+constexpr double kPriorH1 = 0.5;
+// A QUEST+ trial of a PSF or contrast measurement takes about this share of
+// its parameter's variance (measured on the quest grids: 6-10 trials bring the
+// SD to a third).
+constexpr double kQuestShrink = 0.3;
+constexpr int kMaxFieldResponses = 4000;
+constexpr double kMinScorePerS = 1e-3;
+
+double inv_normal(double p) { return boost::math::quantile(boost::math::normal(), p); }
+
+struct Link {
+  bool probit = true;
+  double a(double f) const { return probit ? std_normal_cdf(f) : std::clamp(f, 0.0, 0.995); }
+  // ln A = ln(1 - a).
+  double log_share(double f) const {
+    return probit ? planner::log_std_normal_cdf(-f) : std::log(1.0 - std::clamp(f, 0.0, 0.995));
+  }
+  // d(-ln A)/df at f.
+  double d_neg_log_share(double f) const {
+    if (probit) return std_normal_pdf(f) / std::max(std_normal_cdf(-f), 1e-300);
+    return (f > 0.0 && f < 0.995) ? 1.0 / (1.0 - f) : 0.0;
+  }
+  double mean_a(double m, double v) const { return probit ? std_normal_cdf(m / std::sqrt(1.0 + v)) : std::clamp(m, 0.0, 1.0); }
+  // dE[a]/dm, which by Stein's lemma is also E[a'(f)] (statistical linearisation).
+  double d_mean_a(double m, double v) const {
+    if (!probit) return 1.0;
+    const double s = std::sqrt(1.0 + v);
+    return std_normal_pdf(m / s) / s;
+  }
+  double var_a(double m, double v) const {
+    if (!probit) return v;
+    // E[Phi(f)^2] = Phi2(h, h; r), h = m / sqrt(1 + v), r = v / (1 + v)
+    // = Phi(h) - 2 T(h, sqrt((1 - r) / (1 + r))) (Owen 1956).
+    const double h = m / std::sqrt(1.0 + v);
+    const double r = v / (1.0 + v);
+    const double e2 = std_normal_cdf(h) - 2.0 * boost::math::owens_t(h, std::sqrt((1.0 - r) / (1.0 + r)));
+    const double e = std_normal_cdf(h);
+    return std::max(0.0, e2 - e * e);
+  }
+};
+
+struct Candidate {
+  Stimulus stimulus;
+  double score = 0.0;
+  enum Kind { kField, kPsf, kContrastCell, kContrastC0 } kind = kField;
+};
+
+}  // namespace
+
+struct BayesModel::Impl {
+  Prototype proto;
+  SessionOptions opts;
+  Estimate pupil;
+  const MeasurementMethod* quest = nullptr;
+  double pitch = 0.0, beam = 0.0;
+  int stride = 1;
+  Link link;
+  planner::Update update_method = planner::Update::kQuadrature;
+  double f_crit = 0.0;
+
+  // Lattice of latent nodes (cells with i, j multiples of stride).
+  std::vector<Cell> nodes;
+  std::vector<glm::dvec2> node_xy;
+  std::vector<bool> node_inside;  // centre inside the estimated pupil
+  std::map<Cell, int> node_index;
+  int rho_index = 0;
+  double cells_per_node = 1.0;
+
+  std::vector<Cell> tests;          // cells a beam may probe (footprint inside the pupil, node-aligned)
+  std::vector<Cell> wide_centres;   // wide-dot centres
+  std::vector<int> wide_k;          // dot radii in pixels
+
+  std::vector<double> lengths_mm;
+  std::vector<GaussianField> fields;
+
+  // H0: grid over haze a_h and rho.
+  std::vector<double> h0_a, h0_rho, h0_logw;
+  double h0_log_evidence = 0.0;
+
+  // PSF and contrast (dual LCD).
+  std::map<Cell, std::unique_ptr<PsfMeasure>> psf;
+  std::map<Cell, int> psf_trials;
+  std::map<Cell, std::unique_ptr<ContrastMeasure>> contrast;
+  std::unique_ptr<ContrastMeasure> c0;
+  std::optional<Cell> c0_cell;
+  std::set<Cell> halo_wide;
+  Candidate::Kind last_kind = Candidate::kField;
+  int field_trials = 0;
+
+  bool wants(MapKind k) const { return opts.maps.count(k) > 0; }
+  glm::dvec2 xy(Cell c) const { return lens_from_pixel_mm(proto, c); }
+
+  int best_field() const {
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(fields.size()); ++k) {
+      if (fields[k].log_evidence() > fields[best].log_evidence()) best = k;
+    }
+    return best;
+  }
+  double log_evidence_h1() const {
+    double mx = -std::numeric_limits<double>::infinity();
+    for (const auto& f : fields) mx = std::max(mx, f.log_evidence());
+    double s = 0.0;
+    for (const auto& f : fields) s += std::exp(f.log_evidence() - mx);
+    return mx + std::log(s / fields.size());
+  }
+  double p_h1() const {
+    const double lo = std::log(kPriorH1 / (1.0 - kPriorH1)) + log_evidence_h1() - h0_log_evidence;
+    return 1.0 / (1.0 + std::exp(-lo));
+  }
+
+  // Bilinear form of a cell's latent value over the nodes.
+  LinearForm cell_form(Cell c) const {
+    LinearForm f;
+    const int i0 = static_cast<int>(std::floor(static_cast<double>(c.i) / stride)) * stride;
+    const int j0 = static_cast<int>(std::floor(static_cast<double>(c.j) / stride)) * stride;
+    const double fx = static_cast<double>(c.i - i0) / stride, fy = static_cast<double>(c.j - j0) / stride;
+    double total = 0.0;
+    for (int b = 0; b < 2; ++b) {
+      for (int a = 0; a < 2; ++a) {
+        const double w = (a ? fx : 1.0 - fx) * (b ? fy : 1.0 - fy);
+        auto it = node_index.find(Cell{i0 + a * stride, j0 + b * stride});
+        if (w > 1e-12 && it != node_index.end()) {
+          f.terms.emplace_back(it->second, w);
+          total += w;
+        }
+      }
+    }
+    if (total <= 1e-12) {
+      // Outside the node lattice: the nearest node.
+      int best = 0;
+      double bd = std::numeric_limits<double>::infinity();
+      for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
+        const double d = glm::length(node_xy[n] - xy(c));
+        if (d < bd) bd = d, best = n;
+      }
+      f.terms = {{best, 1.0}};
+      return f;
+    }
+    for (auto& t : f.terms) t.second /= total;
+    return f;
+  }
+
+  // The footprint-mean share A of a wide dot, statistically linearised
+  // under field g: A = mean over the footprint's nodes of (1 - a(f_n)).
+  LinearForm wide_share_form(const GaussianField& g, glm::dvec2 centre, double radius_mm) const {
+    std::vector<int> in;
+    for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
+      if (glm::length(node_xy[n] - centre) <= radius_mm) in.push_back(n);
+    }
+    if (in.empty()) in.push_back(cell_form(pixel_from_lens(proto, centre)).terms.front().first);
+    LinearForm f;
+    const double w = 1.0 / in.size();
+    for (int n : in) {
+      const double m = g.mean()[n], v = g.covariance()(n, n);
+      const double slope = link.d_mean_a(m, v);
+      f.terms.emplace_back(n, -w * slope);
+      f.offset += w * (1.0 - link.mean_a(m, v)) + w * slope * m;
+    }
+    return f;
+  }
+
+  // The likelihood of one scan or brightness answer under field g.
+  BinaryObservation observation(const GaussianField& g, const Stimulus& s, bool yes) const {
+    BinaryObservation o;
+    o.lapse = kLapse;
+    o.yes = yes;
+    const glm::dvec2 c_xy = xy(s.cell);
+    const double r_c = glm::length(c_xy);
+    const double r_f = beam_radius_mm(proto, s.dot_radius_px);
+    const double phi_c = std::max(1e-6, pupil_share(r_f, pupil.mean, r_c));
+    const Link L = link;
+    if (s.task == Task::kScan) {
+      // eye-model.md 6, scan: delta = 1 - phi A; P(faded) = Phi((delta - theta) / sd).
+      if (s.dot_radius_px == 0) {
+        o.u = cell_form(s.cell);
+        o.F = [L, phi_c](double f) { return (1.0 - phi_c * (1.0 - L.a(f)) - kFadingThreshold) / kFadingSd; };
+      } else {
+        o.u = wide_share_form(g, c_xy, r_f);
+        o.F = [phi_c](double A) { return (1.0 - phi_c * std::clamp(A, 0.0, 1.0) - kFadingThreshold) / kFadingSd; };
+      }
+      return o;
+    }
+    // Brightness: ln(B_i / B_j) = ln(L_i / L_j) + ln(phi_i / phi_j) - rho ln10 (r_i^2 - r_j^2)
+    //             + ln A_i - ln A_j;  P(test brighter) = Phi(. / w).
+    const glm::dvec2 j_xy = xy(s.reference_cell);
+    const double r_j = glm::length(j_xy);
+    const double phi_j = std::max(1e-6, pupil_share(beam, pupil.mean, r_j));
+    const double known = std::log(s.luminance_rel / s.reference_luminance_rel) + std::log(phi_c / phi_j);
+    const LinearForm ref = cell_form(s.reference_cell);
+    const auto [m_j, v_j] = g.moments(ref);
+    (void)v_j;
+    const double cj = link.d_neg_log_share(m_j);
+    o.zeta.terms.emplace_back(rho_index, -kLn10 * (r_c * r_c - r_j * r_j) / kWeber);
+    for (const auto& [n, w] : ref.terms) o.zeta.terms.emplace_back(n, cj * w / kWeber);
+    o.zeta.offset = (known - link.log_share(m_j) - cj * m_j) / kWeber;
+    if (s.dot_radius_px == 0) {
+      o.u = cell_form(s.cell);
+      o.F = [L](double f) { return L.log_share(f) / kWeber; };
+    } else {
+      o.u = wide_share_form(g, c_xy, r_f);
+      o.F = [](double A) { return std::log(std::clamp(A, 1e-4, 1.0)) / kWeber; };
+    }
+    return o;
+  }
+
+  // P(yes) of a scan or brightness answer under H0 with haze a_h and rho.
+  double h0_p_yes(const Stimulus& s, double a_h, double rho) const {
+    const glm::dvec2 c_xy = xy(s.cell);
+    const double r_c = glm::length(c_xy);
+    const double r_f = beam_radius_mm(proto, s.dot_radius_px);
+    const double phi_c = std::max(1e-6, pupil_share(r_f, pupil.mean, r_c));
+    double eta;
+    if (s.task == Task::kScan) {
+      eta = (1.0 - phi_c * (1.0 - a_h) - kFadingThreshold) / kFadingSd;
+    } else {
+      const glm::dvec2 j_xy = xy(s.reference_cell);
+      const double r_j = glm::length(j_xy);
+      const double phi_j = std::max(1e-6, pupil_share(beam, pupil.mean, r_j));
+      eta = (std::log(s.luminance_rel / s.reference_luminance_rel) + std::log(phi_c / phi_j) -
+             rho * kLn10 * (r_c * r_c - r_j * r_j)) / kWeber;
+    }
+    return 0.5 * kLapse + (1.0 - kLapse) * std_normal_cdf(eta);
+  }
+
+  struct H0Summary {
+    double a_mean = 0.0, a_var = 0.0, rho_mean = kRhoMean;
+  };
+  H0Summary h0_summary() const {
+    H0Summary s;
+    const double mx = *std::max_element(h0_logw.begin(), h0_logw.end());
+    double total = 0.0, a1 = 0.0, a2 = 0.0, r1 = 0.0;
+    for (std::size_t k = 0; k < h0_logw.size(); ++k) {
+      const double w = std::exp(h0_logw[k] - mx);
+      const double a = h0_a[k / h0_rho.size()], r = h0_rho[k % h0_rho.size()];
+      total += w, a1 += w * a, a2 += w * a * a, r1 += w * r;
+    }
+    s.a_mean = a1 / total;
+    s.a_var = std::max(0.0, a2 / total - s.a_mean * s.a_mean);
+    s.rho_mean = r1 / total;
+    return s;
+  }
+
+  // P(some node inside the pupil has a >= crit | H1, answers): 256 draws
+  // from the best field's belief over the inside nodes (Cholesky), from a
+  // stream keyed by the number of answers, so it is deterministic.
+  // Averaged over the three length scales with equal weight, not by their
+  // evidence: a short-range field keeps doubt where no beam has been, which
+  // the smooth field of highest evidence forgets (a healthy verdict from it
+  // alone missed the thin spokes of e3-cortical; the largest of the three
+  // kept healthy eyes for 1,400 answers).
+  double p_exists_h1() const {
+    double p = 0.0;
+    for (const auto& g : fields) p += p_exists(g);
+    return p / fields.size();
+  }
+  double p_exists(const GaussianField& g) const {
+    std::vector<int> in;
+    for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
+      if (node_inside[n]) in.push_back(n);
+    }
+    const int k = static_cast<int>(in.size());
+    Eigen::MatrixXd cov(k, k);
+    Eigen::VectorXd mean(k);
+    for (int a = 0; a < k; ++a) {
+      mean[a] = g.mean()[in[a]];
+      for (int b = 0; b < k; ++b) cov(a, b) = g.covariance()(in[a], in[b]);
+    }
+    cov.diagonal().array() += 1e-9;
+    Eigen::LLT<Eigen::MatrixXd> llt(cov);
+    if (llt.info() != Eigen::Success) return 1.0;
+    Rng rng(opts.seed, static_cast<std::uint64_t>(field_trials), RngComponent::kStrategy);
+    constexpr int kDraws = 256;
+    Eigen::MatrixXd z(k, kDraws);
+    for (int d = 0; d < kDraws; ++d) {
+      for (int a = 0; a < k; ++a) z(a, d) = rng.normal();
+    }
+    const Eigen::MatrixXd f = llt.matrixL() * z;  // one triangular matrix product for all draws
+    int hits = 0;
+    for (int d = 0; d < kDraws; ++d) hits += (f.col(d) + mean).maxCoeff() >= f_crit;
+    return static_cast<double>(hits) / kDraws;
+  }
+
+  // Per-node statistics of the best field.
+  struct NodeStats {
+    std::vector<double> m, v, ea, dea, va, p, dp;
+  };
+  NodeStats node_stats(const GaussianField& g) const {
+    NodeStats s;
+    const int n = static_cast<int>(nodes.size());
+    for (auto* vec : {&s.m, &s.v, &s.ea, &s.dea, &s.va, &s.p, &s.dp}) vec->resize(n);
+    for (int k = 0; k < n; ++k) {
+      const double m = g.mean()[k], v = std::max(1e-12, g.covariance()(k, k));
+      s.m[k] = m, s.v[k] = v;
+      s.ea[k] = link.mean_a(m, v);
+      s.dea[k] = link.d_mean_a(m, v);
+      s.va[k] = link.var_a(m, v);
+      const double h = (m - f_crit) / std::sqrt(v);
+      s.p[k] = std_normal_cdf(h);
+      s.dp[k] = std_normal_pdf(h) / std::sqrt(v);
+    }
+    return s;
+  }
+};
+
+BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options, Estimate pupil_radius_mm,
+                       const MeasurementMethod& quest)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.proto = prototype;
+  m.opts = options;
+  m.pupil = pupil_radius_mm;
+  m.quest = &quest;
+  m.pitch = scan_pitch_mm(prototype);
+  m.beam = beam_radius_mm(prototype, 0);
+  // Nodes no finer than about the phone's pitch: finer lattices (the DLP's
+  // 47 um) interpolate between nodes; the maps need no more.
+  m.stride = std::max(1, static_cast<int>(std::ceil(0.13 / m.pitch - 1e-9)));
+  m.cells_per_node = static_cast<double>(m.stride * m.stride);
+  m.link.probit = options.bayes_prior != "stationary";
+  m.update_method = options.bayes_inference == "linearised" ? planner::Update::kLinearised : planner::Update::kQuadrature;
+  m.f_crit = m.link.probit ? inv_normal(options.opacity_criterion) : options.opacity_criterion;
+
+  const double R = std::max(0.3, pupil_radius_mm.mean);
+  const double margin = 1.5 * m.stride * m.pitch;
+  for (const Cell& c : cells_within_radius(prototype, R + margin)) {
+    if (c.i % m.stride != 0 || c.j % m.stride != 0) continue;
+    m.node_index[c] = static_cast<int>(m.nodes.size());
+    m.nodes.push_back(c);
+    m.node_xy.push_back(m.xy(c));
+    m.node_inside.push_back(glm::length(m.xy(c)) <= R);
+  }
+  const int M = static_cast<int>(m.nodes.size());
+  m.rho_index = M;
+
+  // Test cells: node-aligned, the beam inside the pupil with a two-SD margin.
+  const double safe = R - 2.0 * pupil_radius_mm.sd;
+  for (int n = 0; n < M; ++n) {
+    if (glm::length(m.node_xy[n]) + m.beam <= safe) m.tests.push_back(m.nodes[n]);
+  }
+  if (m.tests.empty()) m.tests.push_back(Cell{0, 0});
+  // Wide dots of about 0.5 and 1 mm footprint radius (eye-model.md 4), on a
+  // lattice of about their radius.
+  const double unit = 2.0 * m.beam;  // p f_l / f_m (or the measured beam's)
+  for (double target_mm : {0.5, 1.0}) {
+    const int k = static_cast<int>(std::lround(target_mm / unit - 0.5));
+    if (k < 1) continue;
+    const double r_f = beam_radius_mm(prototype, k);
+    if (r_f > safe) continue;
+    const int step = std::max(m.stride, static_cast<int>(std::lround(r_f / m.pitch / m.stride)) * m.stride);
+    for (const Cell& c : m.tests) {
+      if (c.i % step != 0 || c.j % step != 0) continue;
+      if (glm::length(m.xy(c)) + r_f > safe) continue;
+      m.wide_centres.push_back(c);
+      m.wide_k.push_back(k);
+    }
+  }
+
+  // H1 prior: f = g + e, g a common offset, e Matern-3/2 with length l.
+  // Sparse (probit link): 5% of the lens opaque a priori (P(a >= crit) =
+  // 0.05 per cell), total SD 1.28 split 1.0 local / 0.8 common.
+  // Stationary (identity link): a ~ N(0.05, 0.25^2) per cell, same split.
+  const double s_local = m.link.probit ? 1.0 : 0.2;
+  const double s_common = m.link.probit ? 0.8 : 0.15;
+  const double total_sd = std::hypot(s_local, s_common);
+  const double mu = m.link.probit ? m.f_crit - 1.645 * total_sd : 0.05;
+  m.lengths_mm = {0.25, 0.5, 1.0};
+  for (double l : m.lengths_mm) {
+    Eigen::VectorXd mean = Eigen::VectorXd::Constant(M + 1, mu);
+    mean[M] = kRhoMean;
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 1, M + 1);
+    for (int a = 0; a < M; ++a) {
+      for (int b = a; b < M; ++b) {
+        const double d = glm::length(m.node_xy[a] - m.node_xy[b]) * std::sqrt(3.0) / l;
+        const double k = s_common * s_common + s_local * s_local * (1.0 + d) * std::exp(-d);
+        cov(a, b) = cov(b, a) = k;
+      }
+    }
+    cov(M, M) = kRhoSd * kRhoSd;
+    m.fields.emplace_back(std::move(mean), std::move(cov));
+  }
+
+  // H0: haze uniform on [0, crit), rho normal.
+  for (int k = 0; k < 10; ++k) m.h0_a.push_back(options.opacity_criterion * (k + 0.5) / 10.0);
+  for (int k = -5; k <= 5; ++k) m.h0_rho.push_back(kRhoMean + kRhoSd * 0.5 * k);
+  double z = 0.0;
+  for (double a : m.h0_a) {
+    (void)a;
+    for (double r : m.h0_rho) z += std::exp(-0.5 * std::pow((r - kRhoMean) / kRhoSd, 2));
+  }
+  for (double a : m.h0_a) {
+    (void)a;
+    for (double r : m.h0_rho) m.h0_logw.push_back(-0.5 * std::pow((r - kRhoMean) / kRhoSd, 2) - std::log(z));
+  }
+}
+
+BayesModel::~BayesModel() = default;
+
+int BayesModel::nodes() const { return static_cast<int>(impl_->nodes.size()); }
+double BayesModel::p_h1() const { return impl_->p_h1(); }
+
+double BayesModel::p_cataract() const {
+  // P(cataract_present) = P(H1) P(some cell inside the pupil opaque | H1),
+  // the second by Monte Carlo over the H1 field (fixed seed: deterministic).
+  const Impl& m = *impl_;
+  return m.p_h1() * m.p_exists_h1();
+}
+
+void BayesModel::tell(const Trial& trial) {
+  Impl& m = *impl_;
+  const Stimulus& s = trial.presented.stimulus;
+  const Response& r = trial.response;
+  if (s.task == Task::kScan || s.task == Task::kBrightness) {
+    ++m.field_trials;
+    for (auto& g : m.fields) g.update(m.observation(g, s, r.yes), m.update_method);
+    double log_total = -std::numeric_limits<double>::infinity();
+    std::vector<double> upd(m.h0_logw.size());
+    for (std::size_t k = 0; k < m.h0_logw.size(); ++k) {
+      const double p = m.h0_p_yes(s, m.h0_a[k / m.h0_rho.size()], m.h0_rho[k % m.h0_rho.size()]);
+      upd[k] = m.h0_logw[k] + std::log(r.yes ? p : 1.0 - p);
+      log_total = std::max(log_total, upd[k]);
+    }
+    double sum = 0.0;
+    for (double u : upd) sum += std::exp(u - log_total);
+    const double log_z = log_total + std::log(sum);
+    m.h0_log_evidence += log_z;
+    for (std::size_t k = 0; k < upd.size(); ++k) m.h0_logw[k] = upd[k] - log_z;
+    return;
+  }
+  if (s.task == Task::kPsf) {
+    auto it = m.psf.find(s.cell);
+    if (it == m.psf.end()) it = m.psf.emplace(s.cell, m.quest->psf(0.3)).first;
+    it->second->tell(s.model_beta, s.model_sigma_deg, r.yes, r.yes2);
+    const int n = ++m.psf_trials[s.cell];
+    // The width answers cannot settle beyond the fovea: a halo there keeps
+    // its sigma at or past the fovea radius.
+    if (n >= 6 && it->second->sigma_deg().mean >= 0.8 * kFoveaRadiusDeg) m.halo_wide.insert(s.cell);
+    return;
+  }
+  if (s.task == Task::kContrast) {
+    const bool correct = r.orientation == s.orientation;
+    if (m.last_kind == Candidate::kContrastC0) {
+      if (!m.c0) m.c0 = m.quest->contrast(m.opts.contrast_orientations);
+      m.c0->tell(s.contrast, correct);
+    } else {
+      auto it = m.contrast.find(s.cell);
+      if (it == m.contrast.end()) it = m.contrast.emplace(s.cell, m.quest->contrast(m.opts.contrast_orientations)).first;
+      it->second->tell(s.contrast, correct);
+    }
+  }
+}
+
+std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s) {
+  Impl& m = *impl_;
+  (void)session_time_s;
+  const GaussianField& g = m.fields[m.best_field()];
+  const auto st = m.node_stats(g);
+  const auto h0 = m.h0_summary();
+  const double pi1 = m.p_h1();
+  const double pi0 = 1.0 - pi1;
+  const int M = static_cast<int>(m.nodes.size());
+  const double t_a = m.opts.target_attenuation_sd;
+  const bool want_opacity = m.wants(MapKind::kOpacity) || m.opts.screen;
+  const bool want_att = m.wants(MapKind::kAttenuation) && !m.opts.screen;
+
+  // --- Stopping rules ---
+  double p_max = 0.0, e_mis = 0.0, e_opaque = 0.0, sd2_opaque = 0.0;
+  int n_opaque = 0;
+  for (int n = 0; n < M; ++n) {
+    if (!m.node_inside[n]) continue;
+    p_max = std::max(p_max, st.p[n]);
+    const double pm = pi1 * st.p[n];
+    e_mis += m.cells_per_node * std::min(pm, 1.0 - pm);
+    e_opaque += m.cells_per_node * pm;
+    if (pm >= 0.5) {
+      const double e1 = st.ea[n];
+      const double var = pi1 * st.va[n] + pi0 * h0.a_var + pi1 * pi0 * std::pow(e1 - h0.a_mean, 2);
+      sd2_opaque += var;
+      ++n_opaque;
+    }
+  }
+  // P(cataract) lies between pi1 max_c p_c and pi1; the Monte Carlo value
+  // between them is needed only when the bounds do not decide.
+  double p_cat = pi1 * p_max;
+  bool absent = pi1 <= 0.05;
+  // Once the field itself looks clear, the Monte Carlo P(some cell opaque | H1)
+  // decides (every fourth answer: it costs a Cholesky of the field).
+  if (!absent && pi1 * p_max < 0.05 && e_opaque < 3.0 && m.field_trials % 4 == 0) {
+    absent = pi1 * m.p_exists_h1() <= 0.05;
+  }
+  if (absent) {
+    stop_reason_ = m.opts.screen ? "cataract_present decided (absent)" : "no opacity at 95%";
+    return std::nullopt;
+  }
+  if (pi1 >= 0.95 && p_cat < 0.95 && m.field_trials % 5 == 0) p_cat = pi1 * m.p_exists_h1();
+  if (m.opts.screen && p_cat >= 0.95) {
+    stop_reason_ = "cataract_present decided (present)";
+    return std::nullopt;
+  }
+  if (m.field_trials >= kMaxFieldResponses) {
+    stop_reason_ = "response cap";
+    return std::nullopt;
+  }
+
+  // Clear, trusted reference cells: the lowest upper bound of attenuation.
+  std::vector<std::pair<double, Cell>> refs;
+  for (const Cell& c : m.tests) {
+    const int n = m.node_index.at(c);
+    refs.emplace_back(st.ea[n] + 2.0 * std::sqrt(st.va[n]), c);
+  }
+  std::sort(refs.begin(), refs.end());
+  if (refs.size() > 6) refs.resize(6);
+
+  // --- Node weights of the look-ahead (bayes_strategy.h) ---
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(M + 1);
+  double between = 0.0;  // weight of Var(pi1)
+  for (int n = 0; n < M; ++n) {
+    if (!m.node_inside[n]) continue;
+    double wn = 0.0;
+    if (want_opacity) {
+      wn += 4.0 * st.dp[n] * st.dp[n];
+      between += m.cells_per_node * 4.0 * st.p[n] * st.p[n];
+    }
+    if (want_att) {
+      wn += st.dea[n] * st.dea[n] / (t_a * t_a);
+      between += m.cells_per_node * std::pow(st.ea[n] - h0.a_mean, 2) / (t_a * t_a);
+    }
+    w[n] = m.cells_per_node * wn;
+  }
+  if (m.opts.screen) between *= 10.0;  // screening is about H0 against H1 first
+
+  bool targets_met = !m.opts.screen;
+  if (!m.opts.screen) {
+    if (want_opacity && e_mis > std::max(1.0, m.opts.target_misclassified_share * e_opaque)) targets_met = false;
+    if (want_att && n_opaque > 0 && std::sqrt(sd2_opaque / n_opaque) > t_a) targets_met = false;
+  }
+
+  Candidate best;
+  best.score = -1.0;
+  auto consider_field = [&](Stimulus s) {
+    const BinaryObservation o = m.observation(g, s, true);
+    const planner::Prediction pr = g.predict(o);
+    // Expected reduction within H1, through the covariance.
+    Eigen::VectorXd sa = Eigen::VectorXd::Zero(M + 1);
+    for (const auto& [i, c] : o.u.terms) sa.noalias() += c * g.covariance().col(i);
+    const double gain_h1 = pr.gain_factor() * sa.cwiseProduct(sa).dot(w);
+    // Between the models (H0's predictive at its posterior mean).
+    const double p0 = m.h0_p_yes(s, h0.a_mean, h0.rho_mean);
+    const double py = pi1 * pr.p_yes + pi0 * p0;
+    double dvar = 0.0;
+    if (py > 1e-12 && py < 1.0 - 1e-12) {
+      const double post1 = pi1 * pr.p_yes / py, post0 = pi1 * (1.0 - pr.p_yes) / (1.0 - py);
+      dvar = py * std::pow(post1 - pi1, 2) + (1.0 - py) * std::pow(post0 - pi1, 2);
+    }
+    const double gain = pi1 * gain_h1 + between * dvar;
+    const double time = s.task == Task::kScan ? py * kResponseTimeS + (1.0 - py) * s.dwell_s : kResponseTimeS;
+    const double score = gain / time;
+    if (score > best.score) {
+      best.score = score;
+      best.stimulus = s;
+      best.kind = Candidate::kField;
+    }
+  };
+  auto reference_for = [&](Cell t) {
+    const double rt2 = glm::dot(m.xy(t), m.xy(t));
+    Cell out = refs.front().second;
+    double bestv = std::numeric_limits<double>::infinity();
+    for (const auto& [upper, c] : refs) {
+      if (c == t) continue;
+      const double v = upper + kLn10 * kRhoSd * std::abs(rt2 - glm::dot(m.xy(c), m.xy(c)));
+      if (v < bestv) bestv = v, out = c;
+    }
+    return out;
+  };
+  auto brightness = [&](Cell t, int k, Cell ref, double log_ratio) {
+    // log_ratio = ln(L_test / L_ref), the brighter dot at full white.
+    const double lo = std::log(1.0 / m.proto.contrast_ratio);
+    log_ratio = std::clamp(log_ratio, lo, -lo);
+    Stimulus s;
+    s.task = Task::kBrightness;
+    s.cell = t;
+    s.dot_radius_px = k;
+    s.reference_cell = ref;
+    s.luminance_rel = log_ratio >= 0.0 ? 1.0 : std::exp(log_ratio);
+    s.reference_luminance_rel = log_ratio >= 0.0 ? std::exp(-log_ratio) : 1.0;
+    return s;
+  };
+  auto consider_brightness = [&](Cell t, int k) {
+    if (refs.size() < 2 && refs.front().second == t) return;
+    const Cell ref = reference_for(t);
+    if (ref == t) return;
+    // The level that puts the test at its predictive median, and the one at
+    // the opacity criterion.
+    Stimulus probe = brightness(t, k, ref, 0.0);
+    const BinaryObservation o = m.observation(g, probe, true);
+    const auto [mu_u, v_u] = g.moments(o.u);
+    (void)v_u;
+    const double eta_at_zero = o.F(mu_u) + o.zeta.offset +
+                               [&] { double s = 0.0; for (const auto& [i, c] : o.zeta.terms) s += c * g.mean()[i]; return s; }();
+    consider_field(brightness(t, k, ref, -eta_at_zero * kWeber));
+    const double eta_crit = std::log(1.0 - m.opts.opacity_criterion) / kWeber + (eta_at_zero - o.F(mu_u));
+    consider_field(brightness(t, k, ref, -eta_crit * kWeber));
+  };
+
+  for (const Cell& t : m.tests) {
+    Stimulus s;
+    s.task = Task::kScan;
+    s.cell = t;
+    s.dwell_s = m.opts.scan_dwell_s;
+    consider_field(s);
+    consider_brightness(t, 0);
+  }
+  for (std::size_t k = 0; k < m.wide_centres.size(); ++k) {
+    Stimulus s;
+    s.task = Task::kScan;
+    s.cell = m.wide_centres[k];
+    s.dot_radius_px = m.wide_k[k];
+    s.dwell_s = m.opts.scan_dwell_s;
+    consider_field(s);
+    consider_brightness(m.wide_centres[k], m.wide_k[k]);
+  }
+
+  // --- PSF and contrast (prototypes with a programmable near layer) ---
+  const bool want_psf = m.wants(MapKind::kPsf) && !m.opts.screen;
+  const bool want_contrast = m.wants(MapKind::kContrast) && !m.opts.screen;
+  if (want_psf || want_contrast) {
+    const Cell clear = refs.front().second;
+    int clear_cells = 0;
+    for (int n = 0; n < M; ++n) clear_cells += m.node_inside[n] && pi1 * st.p[n] < 0.5;
+    auto offer = [&](double gain, Candidate::Kind kind, Stimulus s) {
+      const double score = gain / kResponseTimeS;
+      if (score > best.score) best = Candidate{s, score, kind};
+    };
+    for (const Cell& t : m.tests) {
+      const int n = m.node_index.at(t);
+      const double pm = pi1 * st.p[n];
+      if (pm < 0.5) continue;
+      // A measurement that has reached its own QUEST+ stopping rule
+      // (target SD or 40 trials) is not offered again.
+      if (want_psf && !m.halo_wide.count(t) && !(m.psf.count(t) && m.psf.at(t)->done())) {
+        auto it = m.psf.find(t);
+        if (it == m.psf.end()) it = m.psf.emplace(t, m.quest->psf(std::clamp(st.ea[n], 0.05, 0.95))).first;
+        const PsfMeasure& pm_ = *it->second;
+        const double vb = std::pow(pm_.beta().sd / m.opts.target_beta_sd, 2);
+        const double sl = pm_.sigma_deg().sd / std::max(1e-6, pm_.sigma_deg().mean);
+        const double vs = std::pow(sl / m.opts.target_log_sigma_sd, 2);
+        if (pm_.beta().sd > m.opts.target_beta_sd || sl > m.opts.target_log_sigma_sd) targets_met = false;
+        Stimulus s;
+        s.task = Task::kPsf;
+        s.cell = t;
+        s.reference_cell = clear;
+        s.model_beta = pm_.model_beta();
+        s.model_sigma_deg = pm_.model_sigma_deg();
+        offer(pm * kQuestShrink * (vb + vs), Candidate::kPsf, s);
+      }
+      if ((want_contrast || want_psf) && m.halo_wide.count(t) && !(m.contrast.count(t) && m.contrast.at(t)->done())) {
+        auto it = m.contrast.find(t);
+        if (it == m.contrast.end()) it = m.contrast.emplace(t, m.quest->contrast(m.opts.contrast_orientations)).first;
+        const Estimate c = it->second->threshold();
+        if (c.sd > m.opts.target_contrast_sd) targets_met = false;
+        Stimulus s;
+        s.task = Task::kContrast;
+        s.cell = t;
+        s.contrast = it->second->contrast();
+        offer(pm * kQuestShrink * std::pow(c.sd / m.opts.target_contrast_sd, 2), Candidate::kContrastCell, s);
+      }
+    }
+    if ((want_contrast || !m.halo_wide.empty()) && !(m.c0 && m.c0->done())) {
+      if (!m.c0) m.c0 = m.quest->contrast(m.opts.contrast_orientations);
+      if (!m.c0_cell) m.c0_cell = clear;
+      const Estimate c = m.c0->threshold();
+      if (c.sd > m.opts.target_contrast_sd) targets_met = false;
+      Stimulus s;
+      s.task = Task::kContrast;
+      s.cell = *m.c0_cell;
+      s.contrast = m.c0->contrast();
+      offer(std::max(1, clear_cells) * kQuestShrink * std::pow(c.sd / m.opts.target_contrast_sd, 2),
+            Candidate::kContrastC0, s);
+    }
+  }
+
+  if (targets_met && p_cat >= 0.95) {
+    stop_reason_ = "targets met";
+    return std::nullopt;
+  }
+  if (best.score < kMinScorePerS) {
+    stop_reason_ = "nothing left worth asking";
+    return std::nullopt;
+  }
+  if (best.stimulus.task == Task::kContrast) {
+    best.stimulus.n_orientations = m.opts.contrast_orientations;
+    Rng rng(m.opts.seed, static_cast<std::uint64_t>(trial_index), RngComponent::kStrategy);
+    best.stimulus.orientation = rng.uniform_int(best.stimulus.n_orientations);
+  }
+  m.last_kind = best.kind;
+  if (std::getenv("CATRA_BAYES_TRACE")) {
+    std::fprintf(stderr, "t=%d pi1=%.4f logZ1=%.2f logZ0=%.2f pmax=%.3f emis=%.1f eop=%.1f rms=%.3f best=%s k=%d cell=(%d,%d) score=%.4f L=%.3f/%.3f\n",
+                 m.field_trials, pi1, m.log_evidence_h1(), m.h0_log_evidence, p_max, e_mis, e_opaque,
+                 n_opaque ? std::sqrt(sd2_opaque / n_opaque) : 0.0, task_name(best.stimulus.task),
+                 best.stimulus.dot_radius_px, best.stimulus.cell.i, best.stimulus.cell.j, best.score,
+                 best.stimulus.luminance_rel, best.stimulus.reference_luminance_rel);
+  }
+  return best.stimulus;
+}
+
+void BayesModel::fill(MapSet& out) const {
+  const Impl& m = *impl_;
+  const GaussianField& g = m.fields[m.best_field()];
+  const auto h0 = m.h0_summary();
+  const double pi1 = m.p_h1(), pi0 = 1.0 - pi1;
+  const Estimate c0 = m.c0 ? m.c0->threshold() : Estimate{0.05, 0.05};
+  int opaque = 0, cells_opaque_wide = 0;
+  glm::dvec2 sum(0.0);
+  for (const Cell& c : cells_within_radius(m.proto, m.pupil.mean)) {
+    CellMaps cm;
+    cm.cell = c;
+    cm.xy_mm = m.xy(c);
+    const auto [f, v0] = g.moments(m.cell_form(c));
+    const double v = std::max(1e-12, v0);
+    const double p1 = std_normal_cdf((f - m.f_crit) / std::sqrt(v));
+    cm.p_opaque = pi1 * p1;
+    const double e1 = m.link.mean_a(f, v), var1 = m.link.var_a(f, v);
+    const double mean = pi1 * e1 + pi0 * h0.a_mean;
+    const double var = pi1 * var1 + pi0 * h0.a_var + pi1 * pi0 * (e1 - h0.a_mean) * (e1 - h0.a_mean);
+    cm.attenuation = Estimate{mean, std::sqrt(var)};
+    const bool is_opaque = cm.p_opaque >= 0.5;
+    if (is_opaque) {
+      ++opaque;
+      sum += cm.xy_mm;
+    }
+    // PSF and contrast: measured at the probed cells; a cell takes the nearest
+    // measured opaque cell's values when it is itself opaque, the clear lens's otherwise.
+    const Cell probe = pixel_from_lens(m.proto, cm.xy_mm);
+    const PsfMeasure* psf = nullptr;
+    const ContrastMeasure* con = nullptr;
+    if (is_opaque) {
+      double bd = std::numeric_limits<double>::infinity();
+      for (const auto& [pc, meas] : m.psf) {
+        const double d = glm::length(m.xy(pc) - cm.xy_mm);
+        if (m.psf_trials.count(pc) && d < bd && d <= 1.5 * m.pitch * m.stride) bd = d, psf = meas.get();
+      }
+      bd = std::numeric_limits<double>::infinity();
+      for (const auto& [pc, meas] : m.contrast) {
+        const double d = glm::length(m.xy(pc) - cm.xy_mm);
+        if (d < bd && d <= 1.5 * m.pitch * m.stride) bd = d, con = meas.get();
+      }
+    }
+    (void)probe;
+    Estimate beta{0.0, 0.05}, sigma{0.0, 0.5};
+    if (is_opaque) {
+      beta = psf ? psf->beta() : Estimate{std::clamp(mean, 0.0, 1.0), 0.3};
+      sigma = psf ? psf->sigma_deg() : Estimate{1.0, 1.0};
+      if (con) beta = {std::clamp(1.0 - c0.mean / con->threshold().mean, 0.0, 1.0), 0.1};
+    }
+    Estimate contrast = c0;
+    if (is_opaque) {
+      if (con) {
+        contrast = con->threshold();
+      } else {
+        const double ct = beta.mean < 1.0 ? std::min(1.0, c0.mean / (1.0 - beta.mean)) : 1.0;
+        contrast = {ct, std::max(c0.sd, ct * 0.3)};
+      }
+      cells_opaque_wide += psf && psf->sigma_deg().mean >= kFoveaRadiusDeg;
+    }
+    if (m.wants(MapKind::kPsf)) {
+      cm.psf_beta = beta;
+      cm.psf_sigma_deg = sigma;
+    }
+    if (m.wants(MapKind::kContrast)) cm.contrast_threshold = contrast;
+    out.cells.push_back(cm);
+  }
+  out.summary.opacity_area_mm2 = opaque * m.pitch * m.pitch;
+  if (opaque > 0) out.summary.opacity_centroid_mm = sum / static_cast<double>(opaque);
+  out.summary.cataract_p = p_cataract();
+  out.summary.cataract_decision = out.summary.cataract_p >= 0.5;
+  if (!out.cells.empty() && opaque * 2 > static_cast<int>(out.cells.size())) {
+    out.summary.warnings.push_back(
+        "no clear reference region: " + std::to_string(100 * opaque / out.cells.size()) +
+        "% of the lens is opaque, so brightness matches fix attenuation only relative to the clearest cells; its "
+        "absolute level rests on the scan answers (see the SDs)");
+  }
+  const int wide = static_cast<int>(m.halo_wide.size()) + 0 * cells_opaque_wide;
+  if (wide > 0) {
+    out.summary.warnings.push_back("halo wider than the fovea at " + std::to_string(wide) +
+                                   " cells: the PSF width there is not measurable, contrast was measured instead");
+  }
+}
+
+}  // namespace catra

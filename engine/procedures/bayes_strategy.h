@@ -1,0 +1,96 @@
+// Strategy `bayes` (issue 5): one posterior over the whole lens, and each next
+// question the one expected to shrink the uncertainty of the requested maps
+// the most per second of the person's time.
+//
+// The model (what the code below implements; numbers are population values of
+// eye-model.md section 6 and studies/cohort-sources.md):
+//
+//  - Two hypotheses. H0: no opacity; the lens is clear up to a uniform haze
+//    a_h < the opacity criterion (a grid over a_h and the Stiles-Crawford rho,
+//    exact). H1: opacities; a latent Gaussian field f over a lattice of nodes
+//    (every cell on the phone and dual LCD, every third on the DLP, cells
+//    between nodes bilinear), attenuation a = Phi(f) (the "sparse" prior: f
+//    has a low mean, so the lens is clear nearly everywhere and a Matern-3/2
+//    excursion of f makes a blob or a spoke; 5% of the lens opaque a priori,
+//    the cohort's median opacity over a typical pupil), plus a common offset
+//    (a uniform cataract) and rho as one more latent dimension. The "stationary"
+//    prior (a = f, Gaussian around a mild mean) is the comparison the issue
+//    asks for; `SessionOptions::bayes_prior` selects it.
+//  - Hyperparameters: three H1 fields with Matern length scales 0.25, 0.5 and
+//    1.0 mm run side by side; each carries its model evidence (the product of
+//    its answers' predictive probabilities) and the session uses the one of
+//    highest evidence (type-II maximum likelihood over a grid), H1's evidence
+//    being their average. P(H1 | answers) follows from the two evidences.
+//  - Likelihoods: the task models of eye-model.md 6 with the person's lapse
+//    (0.04: the population's 0.02 and its fatigue), fading threshold (0.3,
+//    its person-to-person SD folded into the fading SD) and Weber fraction
+//    (0.08, likewise widened) at population values; rho is inferred; the
+//    pupil radius comes first from its own QUEST+ posterior and enters as phi.
+//  - Inference: assumed density filtering with exact projected quadrature
+//    (planner/gaussian_field.h); `bayes_inference = linearised` is the
+//    extended-Kalman alternative it was compared with (README).
+//
+// The planner scores every question it could ask now: a single-pixel scan and
+// a brightness match (two levels: the predictive median and the opacity
+// criterion) at every cell whose beam lies inside the pupil, wide-dot scans
+// and matches (dots of about 0.5 and 1 mm radius on a coarse lattice), and on
+// the dual LCD the next PSF match or contrast trial of the cells that need
+// one. Uncertainty of the map set, U, is a sum over the cells inside the pupil
+// of one term per requested map, each in units where 1 is "this cell is as
+// uncertain as the target allows":
+//     opacity:      4 Var(opaque_c)              (1 for a coin-flip cell)
+//     attenuation:  Var(a_c) / target_sd^2
+//     psf:          Var(beta_c)/t_b^2 + Var(ln sigma_c)/t_s^2   (opaque cells)
+//     contrast:     Var(C_c) / t_c^2
+// with the variances those of the mixture over H0 and H1. The score of a
+// question is its expected reduction of U (global look-ahead: every cell's
+// change, through the posterior covariance, in the spirit of GlobalMI / EAVC,
+// Letham et al. 2022) divided by its expected response time (a passed scan
+// costs the dwell, anything else a response time of 1.2 s).
+//
+// Stops at the response or time budget, when no question is worth 1e-3 units
+// per second, when no opacity is believed at 95% (a healthy eye), in
+// screening mode once cataract_present is decided either way at 95%, and
+// otherwise once every requested map meets its target.
+//
+// CATRA_BAYES_TRACE=1 in the environment prints one line per question on
+// stderr (P(H1), the evidences, the targets' state, the question chosen).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <vector>
+
+#include "engine/core/map_set.h"
+#include "engine/optics/prototype.h"
+#include "engine/procedures/measurements.h"
+#include "engine/procedures/strategy.h"
+
+namespace catra {
+
+class BayesModel;  // the posterior (bayes_model.h)
+
+class BayesStrategy final : public Strategy {
+ public:
+  BayesStrategy(Prototype prototype, SessionOptions options);
+  ~BayesStrategy() override;
+
+  std::optional<Stimulus> next() override;
+  void tell(const Trial& trial) override;
+  MapSet maps() const override;
+
+ private:
+  Prototype prototype_;
+  SessionOptions options_;
+  std::unique_ptr<MeasurementMethod> quest_;
+  std::unique_ptr<PupilMeasure> pupil_;
+  std::unique_ptr<BayesModel> model_;  // built when the pupil is known
+  std::optional<Stimulus> planned_;    // next() is cached until told
+  bool done_ = false;
+  int trials_told_ = 0;
+  int pupil_trials_ = 0;
+};
+
+}  // namespace catra
