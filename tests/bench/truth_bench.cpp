@@ -34,6 +34,7 @@ void BM_PaperSessionPhone(benchmark::State& state) {
   const Eye eye = default_eye();
   const Prototype p = *builtin_prototype("phone");
   SessionOptions o;
+  o.strategy = "paper";
   o.maps = measurable_maps(p);
   for (auto _ : state) {
     auto strategy = make_strategy(p, o);

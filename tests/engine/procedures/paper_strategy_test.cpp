@@ -21,7 +21,13 @@ struct Outcome {
   std::vector<Task> tasks;  // in order
 };
 
-Outcome run(const std::string& eye_name, const std::string& prototype, SessionOptions options = {}) {
+SessionOptions paper_options() {
+  SessionOptions o;
+  o.strategy = "paper";
+  return o;
+}
+
+Outcome run(const std::string& eye_name, const std::string& prototype, SessionOptions options = paper_options()) {
   auto eye = load_eye_file(test::eye_path(eye_name));
   EXPECT_TRUE(eye.ok());
   const Prototype proto = *builtin_prototype(prototype);
@@ -120,7 +126,7 @@ TEST(PaperStrategy, UniformCataractWarnsThatThereIsNoClearReference) {
 }
 
 TEST(PaperStrategy, ScanPointsScanAnEvenSubsetAndInterpolate) {
-  SessionOptions opt;
+  SessionOptions opt = paper_options();
   opt.scan_points = 24;
   const Outcome sub = run("e2-nuclear", "phone", opt);
   const Outcome all = run("e2-nuclear", "phone");
@@ -144,7 +150,7 @@ TEST(PaperStrategy, ScanPointsScanAnEvenSubsetAndInterpolate) {
 TEST(PaperStrategy, StrategyIsAFunctionOfItsTrials) {
   // Replaying a session's trials into a fresh strategy gives the same maps.
   const Prototype proto = *builtin_prototype("dual_lcd");
-  SessionOptions options;
+  SessionOptions options = paper_options();
   options.maps = measurable_maps(proto);
   auto eye = load_eye_file(test::eye_path("e5-scratch"));
   auto a = make_strategy(proto, options);
@@ -166,15 +172,13 @@ TEST(PaperStrategy, StrategyIsAFunctionOfItsTrials) {
   EXPECT_GT(n, 50);
 }
 
-TEST(PaperStrategy, UnknownAndUnbuiltStrategiesAreErrors) {
+TEST(PaperStrategy, UnknownStrategiesAreErrors) {
   const Prototype proto = *builtin_prototype("phone");
   SessionOptions o;
-  o.strategy = "bayes";
+  o.strategy = "magic";
   auto s = make_strategy(proto, o);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().message.find("not built yet"), std::string::npos);
-  o.strategy = "magic";
-  EXPECT_FALSE(make_strategy(proto, o).ok());
+  EXPECT_NE(s.error().message.find("available: bayes, paper, quest"), std::string::npos);
 }
 
 }  // namespace

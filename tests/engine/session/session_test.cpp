@@ -70,7 +70,7 @@ TEST(Session, LogHoldsEveryResponseAndTheSetup) {
   EXPECT_EQ(count_rows(db, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'schema_version'"), 1);
   EXPECT_EQ(count_rows(db, "SELECT seed FROM session"), 9);
   EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM session WHERE prototype_toml LIKE '%layer_gap_mm = 24%' "
-                           "AND eye_toml LIKE '%e2-nuclear%' AND options_json LIKE '%\"strategy\":\"paper\"%' "
+                           "AND eye_toml LIKE '%e2-nuclear%' AND options_json LIKE '%\"strategy\":\"bayes\"%' "
                            "AND software_version <> ''"), 1);
   // Session time is the running sum of response times.
   EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials t JOIN trials p ON p.idx = t.idx - 1 "
