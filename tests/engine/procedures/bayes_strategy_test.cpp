@@ -1,0 +1,183 @@
+// Strategy `bayes`: accuracy per response against the paper's method on the
+// example eyes (fixed seeds, so the figures are exact), the healthy and
+// screening stops, honesty on a uniform cataract, no PSF questions on a clear
+// lens, and a strategy that is a function of its trials (resume).
+#include <gtest/gtest.h>
+
+#include "display/direct_display.h"
+#include "engine/maps/score.h"
+#include "engine/procedures/strategy.h"
+#include "observers/standard_observer.h"
+#include "observers/truth_maps.h"
+#include "tests/test_support.h"
+
+namespace catra {
+namespace {
+
+struct BayesRun {
+  MapSet maps;
+  Score score;
+  std::vector<Trial> trials;
+};
+
+SessionOptions bayes_options(const Prototype& proto, std::uint64_t seed = 1) {
+  SessionOptions o;
+  o.strategy = "bayes";
+  o.seed = seed;
+  o.maps = measurable_maps(proto);
+  return o;
+}
+
+BayesRun run(const std::string& eye_name, const std::string& prototype, SessionOptions o, int max_trials = 100000) {
+  auto eye = load_eye_file(test::eye_path(eye_name));
+  const Prototype proto = *builtin_prototype(prototype);
+  auto s = make_strategy(proto, o);
+  EXPECT_TRUE(s.ok());
+  DirectDisplay display(proto);
+  StandardObserver observer(eye.value(), proto, o.seed);
+  BayesRun r;
+  while (static_cast<int>(r.trials.size()) < max_trials) {
+    auto stim = s.value()->next();
+    if (!stim) break;
+    Trial t;
+    t.index = static_cast<int>(r.trials.size());
+    t.presented = display.present(*stim);
+    t.response = observer.respond(t.presented, t.index);
+    t.session_time_s = observer.session_time_s();
+    s.value()->tell(t);
+    r.trials.push_back(t);
+  }
+  r.maps = s.value()->maps();
+  r.score = score_maps(r.maps, truth_maps(eye.value(), proto));
+  return r;
+}
+
+BayesRun run(const std::string& eye_name, const std::string& prototype) {
+  return run(eye_name, prototype, bayes_options(*builtin_prototype(prototype)));
+}
+
+int count(const BayesRun& r, Task task) {
+  int n = 0;
+  for (const Trial& t : r.trials) n += t.presented.stimulus.task == task;
+  return n;
+}
+
+TEST(BayesStrategy, ReachesThePapersAccuracyInAQuarterOfItsResponses) {
+  // README table (seed 1): paper on e2-nuclear / phone needs 1783 responses
+  // for Dice 0.921 and attenuation error 0.053 over the opacity.
+  const BayesRun b = run("e2-nuclear", "phone");
+  EXPECT_EQ(b.maps.strategy, "bayes");
+  EXPECT_LE(static_cast<int>(b.trials.size()), 1783 / 4);
+  EXPECT_GE(b.score.opacity_dice, 0.921);
+  EXPECT_LE(*b.score.attenuation_mae_opaque, 0.053);
+  // Calibrated: the 90% intervals hold the truth in 85-95% of cells (+-5%).
+  EXPECT_GT(b.score.attenuation_coverage90, 0.80);
+  EXPECT_LT(b.score.attenuation_coverage90, 1.0);
+  EXPECT_TRUE(b.maps.summary.cataract_decision);
+  EXPECT_GE(b.maps.summary.cataract_p, 0.95);
+  // Pinhole mask: no PSF or contrast questions, no such maps.
+  EXPECT_EQ(count(b, Task::kPsf) + count(b, Task::kContrast), 0);
+  for (const CellMaps& c : b.maps.cells) EXPECT_FALSE(c.psf_beta.has_value());
+}
+
+TEST(BayesStrategy, AHealthyEyeEndsWithNoOpacityFirmlyBelieved) {
+  // On the dual LCD (seed 1: 98 responses; the phone's finer lattice takes
+  // far longer, see the closing note of issue 5). A clear lens asks no PSF
+  // questions.
+  const BayesRun d = run("e1-healthy", "dual_lcd");
+  EXPECT_FALSE(d.maps.summary.cataract_decision);
+  EXPECT_LE(d.maps.summary.cataract_p, 0.05);
+  EXPECT_EQ(d.score.opacity_dice, 1.0);
+  EXPECT_LT(static_cast<int>(d.trials.size()), 150);
+  EXPECT_EQ(count(d, Task::kPsf), 0);
+}
+
+TEST(BayesStrategy, ScreeningStopsOnceCataractPresentIsDecided) {
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto);
+  o.screen = true;
+  const BayesRun s = run("e2-nuclear", "phone", o);
+  const BayesRun full = run("e2-nuclear", "phone");
+  EXPECT_TRUE(s.maps.summary.cataract_decision);
+  EXPECT_GE(s.maps.summary.cataract_p, 0.95);
+  EXPECT_LT(s.trials.size(), full.trials.size());
+  EXPECT_LT(static_cast<int>(s.trials.size()), 60);
+}
+
+TEST(BayesStrategy, SaysSoWhenThereIsNoClearReference) {
+  const BayesRun u = run("e6-uniform", "phone");
+  bool warned = false;
+  for (const std::string& w : u.maps.summary.warnings) warned |= w.find("no clear reference") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_GT(u.score.opacity_dice, 0.9);
+}
+
+TEST(BayesStrategy, MeasuresPsfAndContrastOnlyWhereTheLensIsOpaque) {
+  const BayesRun d = run("e4-psc", "dual_lcd");
+  EXPECT_GT(count(d, Task::kPsf), 0);
+  // Every PSF question was about a cell the final maps call opaque.
+  std::set<Cell> opaque;
+  for (const CellMaps& c : d.maps.cells) {
+    if (c.p_opaque >= 0.5) opaque.insert(c.cell);
+  }
+  for (const Trial& t : d.trials) {
+    if (t.presented.stimulus.task == Task::kPsf) {
+      EXPECT_TRUE(opaque.count(t.presented.stimulus.cell));
+    }
+  }
+  EXPECT_GT(d.score.opacity_dice, 0.9);
+  ASSERT_TRUE(d.score.beta_mae_opaque.has_value());
+  EXPECT_LT(*d.score.beta_mae_opaque, 0.15);
+}
+
+TEST(BayesStrategy, StrategyIsAFunctionOfItsTrials) {
+  // Replaying the trials into a fresh strategy rebuilds it: same next question, same maps.
+  const Prototype proto = *builtin_prototype("dual_lcd");
+  const SessionOptions o = bayes_options(proto, 5);
+  const BayesRun a = run("e5-scratch", "dual_lcd", o, 80);
+  auto fresh = make_strategy(proto, o);
+  ASSERT_TRUE(fresh.ok());
+  for (const Trial& t : a.trials) {
+    auto asked = fresh.value()->next();
+    ASSERT_TRUE(asked.has_value());
+    EXPECT_EQ(asked->task, t.presented.stimulus.task);
+    EXPECT_EQ(asked->cell, t.presented.stimulus.cell);
+    fresh.value()->tell(t);
+  }
+  const MapSet m = fresh.value()->maps();
+  ASSERT_EQ(m.cells.size(), a.maps.cells.size());
+  for (std::size_t k = 0; k < m.cells.size(); ++k) {
+    EXPECT_EQ(m.cells[k].p_opaque, a.maps.cells[k].p_opaque);
+    EXPECT_EQ(m.cells[k].attenuation->mean, a.maps.cells[k].attenuation->mean);
+  }
+  EXPECT_EQ(m.summary.cataract_p, a.maps.summary.cataract_p);
+}
+
+TEST(BayesStrategy, TheAlternativesRunAndTheBadOnesAreRefused) {
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto);
+  o.bayes_prior = "stationary";
+  o.bayes_inference = "linearised";
+  const BayesRun alt = run("e4-psc", "phone", o, 150);
+  EXPECT_EQ(alt.maps.cells.size(), run("e4-psc", "phone", bayes_options(proto), 30).maps.cells.size());
+  o.bayes_prior = "flat";
+  auto bad = make_strategy(proto, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("--bayes-prior"), std::string::npos);
+  o = bayes_options(proto);
+  o.bayes_inference = "magic";
+  EXPECT_FALSE(make_strategy(proto, o).ok());
+  // Targets: NAME=VALUE, known names, values in (0, 1).
+  o = bayes_options(proto);
+  ASSERT_TRUE(parse_targets("attenuation=0.03,opacity=0.1", o).ok());
+  EXPECT_EQ(o.target_attenuation_sd, 0.03);
+  EXPECT_EQ(o.target_misclassified_share, 0.1);
+  EXPECT_NE(parse_targets("size=2", o).error().message.find("unknown map \"size\""), std::string::npos);
+  EXPECT_NE(parse_targets("attenuation", o).error().message.find("NAME=VALUE"), std::string::npos);
+  EXPECT_NE(parse_targets("attenuation=x", o).error().message.find("not a number"), std::string::npos);
+  o.target_attenuation_sd = 2.0;
+  EXPECT_FALSE(o.validate(proto).ok());
+}
+
+}  // namespace
+}  // namespace catra
