@@ -1,21 +1,30 @@
 #!/usr/bin/env python3
-"""Reruns the two studies the README shows and puts their results in it.
+"""Reruns the studies the README shows and puts their results in it.
 
     python3 scripts/readme_studies.py
+    CATRA=/path/to/catra CATRA_THREADS=1 python3 scripts/readme_studies.py
 
 runs `catra study run` on studies/speed-accuracy.toml, repeatability.toml and
 quest-vs-paper.toml (into catra-out/), copies the speed-against-accuracy
-charts to docs/images/, and replaces the repeatability and quest-against-paper
-tables between the README's markers.
+charts to docs/images/, replaces the repeatability table and the three-way
+table of strategies paper, quest and bayes on the example eyes between the
+README's markers, and prints a short summary with each study's wall time.
+CATRA names the catra binary (default build/apps/catra); CATRA_THREADS, when
+set, is passed as --threads (outputs are the same whatever the thread count).
 """
 import csv
+import os
 import pathlib
 import shutil
+import statistics
 import subprocess
 import sys
+import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-CATRA = ROOT / "build/apps/catra"
+CATRA = pathlib.Path(os.environ.get("CATRA") or ROOT / "build/apps/catra")
+THREADS = os.environ.get("CATRA_THREADS")
+STRATEGIES = ("paper", "quest", "bayes")
 BEGIN, END = "<!-- repeatability:begin -->", "<!-- repeatability:end -->"
 QBEGIN, QEND = "<!-- quest-vs-paper:begin -->", "<!-- quest-vs-paper:end -->"
 
@@ -26,32 +35,78 @@ def replace_between(text, begin, end, body):
     return head + begin + "\n" + body + "\n" + end + tail
 
 
-def quest_vs_paper_table(out):
-    """Final checkpoint of every session: eye by eye, paper against quest."""
+def final_sessions(out):
+    """Final checkpoint of every session, keyed by (eye, prototype), then strategy."""
     rows = [r for r in csv.DictReader(open(out / "sessions.csv")) if r["checkpoint"] == "final"]
     by = {}
     for r in rows:
         by.setdefault((r["member"], r["prototype"]), {})[r["strategy"]] = r
+    return by
+
+
+def quest_vs_paper_table(out):
+    """Final checkpoint of every session: eye by eye, paper / quest / bayes."""
     f = lambda x, d=3: f"{float(x):.{d}f}" if x else "-"
-    lines = ["| eye | prototype | responses paper / quest | minutes paper / quest | Dice paper / quest | attenuation error, opaque cells | beta error | log sigma error | contrast error |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for (eye, proto), s in by.items():
-        p, q = s.get("paper"), s.get("quest")
-        if not p or not q:
+    cols = ["responses", "minutes", "Dice", "attenuation error, opaque cells", "beta error", "log sigma error", "contrast error"]
+    names = " / ".join(STRATEGIES)
+    lines = ["| eye | prototype | " + " | ".join(f"{c} {names}" for c in cols) + " |",
+             "|---|---|" + "---:|" * len(cols)]
+    for (eye, proto), s in final_sessions(out).items():
+        if not all(k in s for k in STRATEGIES):
             continue
-        pair = lambda k, d=3: f"{f(p[k], d)} / {f(q[k], d)}"
-        lines.append(f"| {eye} | {proto} | {p['responses']} / {q['responses']} | {pair('minutes', 1)} | {pair('opacity_dice')} | "
-                     f"{pair('attenuation_mae_opaque')} | {pair('beta_mae_opaque')} | {pair('log_sigma_mae_opaque')} | {pair('contrast_mae_opaque')} |")
+        three = lambda k, d=3: " / ".join(f(s[k2][k], d) for k2 in STRATEGIES)
+        lines.append(f"| {eye} | {proto} | {' / '.join(s[k]['responses'] for k in STRATEGIES)} | {three('minutes', 1)} | "
+                     f"{three('opacity_dice')} | {three('attenuation_mae_opaque')} | {three('beta_mae_opaque')} | "
+                     f"{three('log_sigma_mae_opaque')} | {three('contrast_mae_opaque')} |")
     return "\n".join(lines)
+
+
+def quest_vs_paper_summary(out):
+    """Per prototype and strategy: total responses and minutes, median Dice and attenuation error."""
+    by = final_sessions(out)
+    med = lambda v: f"{statistics.median(v):.3f}" if v else "-"
+    lines = []
+    for proto in dict.fromkeys(p for _, p in by):
+        for k in STRATEGIES:
+            rs = [s[k] for (_, p), s in by.items() if p == proto and k in s]
+            if not rs:
+                continue
+            lines.append(f"  {proto:9} {k:6} eyes {len(rs)}  responses {sum(int(r['responses']) for r in rs):6d}  "
+                         f"minutes {sum(float(r['minutes']) for r in rs):7.1f}  "
+                         f"median Dice {med([float(r['opacity_dice']) for r in rs])}  "
+                         f"median attenuation error (opaque) {med([float(r['attenuation_mae_opaque']) for r in rs if r['attenuation_mae_opaque']])}")
+    return "\n".join(lines)
+
+
+def speed_accuracy_summary(out):
+    """Median Dice and attenuation error (opaque cells) per arm at each response budget."""
+    lines = []
+    for r in csv.DictReader(open(out / "speed_accuracy.csv")):
+        if r["budget_kind"] != "responses":
+            continue
+        att = r["attenuation_mae_opaque_median"]
+        lines.append(f"  {r['prototype_strategy']:16} {float(r['budget']):6.0f} responses  "
+                     f"Dice {float(r['dice_median']):.3f}  attenuation error (opaque) {float(att):.3f}" if att else
+                     f"  {r['prototype_strategy']:16} {float(r['budget']):6.0f} responses  Dice {float(r['dice_median']):.3f}  attenuation error (opaque) -")
+    return "\n".join(lines)
+
+
+WALL = {}
 
 
 def study(name):
     out = ROOT / "catra-out" / name
     # Start afresh: a study folder resumes, and old records would be reused.
     shutil.rmtree(out, ignore_errors=True)
-    r = subprocess.run([str(CATRA), "study", "run", str(ROOT / "studies" / f"{name}.toml"), "--out", str(out), "--quiet"])
+    cmd = [str(CATRA), "study", "run", str(ROOT / "studies" / f"{name}.toml"), "--out", str(out), "--quiet"]
+    if THREADS:
+        cmd += ["--threads", THREADS]
+    start = time.monotonic()
+    r = subprocess.run(cmd)
+    WALL[name] = time.monotonic() - start
     if r.returncode != 0:
-        sys.exit(f"study {name} failed")
+        sys.exit(f"study {name} failed (exit {r.returncode})")
+    print(f"study {name}: {WALL[name]:.0f} s wall", flush=True)
     return out
 
 
@@ -76,6 +131,11 @@ def main():
     text = replace_between(text, QBEGIN, QEND, quest_vs_paper_table(qvp))
     readme.write_text(text)
     print("updated README.md and docs/images/")
+    print("\nspeed-accuracy, medians at each response budget:")
+    print(speed_accuracy_summary(sa))
+    print("\nquest-vs-paper, final maps on the example eyes:")
+    print(quest_vs_paper_summary(qvp))
+    print("\nwall time: " + ", ".join(f"{k} {v:.0f} s" for k, v in WALL.items()))
 
 
 if __name__ == "__main__":

@@ -32,3 +32,9 @@ target_link_libraries(catra_tests PRIVATE catra_studies)
 add_executable(catra_quest_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/quest_bench.cpp)
 target_link_libraries(catra_quest_bench PRIVATE catra_planner benchmark::benchmark)
 target_compile_options(catra_quest_bench PRIVATE ${CATRA_WARNINGS})
+
+# The bayes planner's time per question (issue 5: p95 goals per lattice).
+add_executable(catra_bayes_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bayes_bench.cpp)
+target_link_libraries(catra_bayes_bench PRIVATE catra_engine_procedures catra_observers catra_display benchmark::benchmark)
+target_compile_definitions(catra_bayes_bench PRIVATE CATRA_EYES_DIR="${CMAKE_SOURCE_DIR}/tests/golden/eyes")
+target_compile_options(catra_bayes_bench PRIVATE ${CATRA_WARNINGS})

@@ -1,0 +1,65 @@
+// Strategy bayes: the time to choose the next question (Strategy::next(),
+// which scores every candidate question by global look-ahead), on one core,
+// over a session on e2-nuclear: the phone lattice (about 700 cells) and the
+// DLP lattice (about 5,000 cells, 600 latent nodes). Reported as counters:
+// mean, p95 and max milliseconds per choice, and the responses timed.
+// Issue 5's goals: p95 <= 20 ms (phone), <= 100 ms (DLP).
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "display/direct_display.h"
+#include "engine/procedures/strategy.h"
+#include "observers/eye.h"
+#include "observers/standard_observer.h"
+
+namespace catra {
+namespace {
+
+void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const char* eye_path, int max_responses) {
+  const Prototype p = *builtin_prototype(prototype);
+  auto eye = load_eye_file(eye_path);
+  if (!eye.ok()) {
+    state.SkipWithError(eye.error().message.c_str());
+    return;
+  }
+  std::vector<double> ms;
+  for (auto _ : state) {
+    SessionOptions o;
+    o.strategy = "bayes";
+    o.maps = measurable_maps(p);
+    auto strategy = make_strategy(p, o);
+    DirectDisplay display(p);
+    StandardObserver observer(eye.value(), p, 1);
+    for (int n = 0; n < max_responses; ++n) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto s = strategy.value()->next();
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (!s) break;
+      Trial t;
+      t.index = n;
+      t.presented = display.present(*s);
+      t.response = observer.respond(t.presented, n);
+      strategy.value()->tell(t);
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  double sum = 0.0;
+  for (double v : ms) sum += v;
+  state.counters["mean_ms"] = sum / ms.size();
+  state.counters["p95_ms"] = ms[static_cast<std::size_t>(0.95 * (ms.size() - 1))];
+  state.counters["max_ms"] = ms.back();
+  state.counters["responses"] = static_cast<double>(ms.size());
+}
+
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, dlp_mask, "dlp_mask", CATRA_EYES_DIR "/e2-nuclear.toml", 200)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace catra
+
+BENCHMARK_MAIN();
