@@ -74,12 +74,12 @@ const std::vector<double>& weight_table(double half_width, double step) {
 }
 
 template <class Fn>
-Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double half_width, double step) {
+Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double half_width, double step, double extra_var) {
   const double sd_u = std::sqrt(p.vuu);
   const bool point_u = sd_u < 1e-12;
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;              // E[zeta | u] slope
   const double d = std::max(0.0, p.vzz - (point_u ? 0.0 : slope * p.vuz));  // Var(zeta | u)
-  const double s = std::sqrt(1.0 + d);
+  const double s = std::sqrt(1.0 + d + extra_var);
   const double sign = yes ? 1.0 : -1.0;
   double W = 0.0, Z = 0.0, Su = 0.0, Suu = 0.0, Sz = 0.0, Suz = 0.0, Szz = 0.0;
   const std::vector<double>& table = weight_table(half_width, step);
@@ -141,9 +141,10 @@ double GaussianField::update(const BinaryObservation& obs, Update method) {
     const double h = 1e-5 * std::max(1.0, std::sqrt(p.vuu));
     const double f0 = obs.F(p.mu_u);
     const double slope = (obs.F(p.mu_u + h) - obs.F(p.mu_u - h)) / (2.0 * h);
-    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, obs.lapse, obs.yes, kFineHalfWidth, kFineStep);
+    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, obs.lapse, obs.yes, kFineHalfWidth, kFineStep,
+             obs.extra_eta_var);
   } else {
-    t = tilt(p, obs.F, obs.lapse, obs.yes, kFineHalfWidth, kFineStep);
+    t = tilt(p, obs.F, obs.lapse, obs.yes, kFineHalfWidth, kFineStep, obs.extra_eta_var);
   }
   const double log_z = std::log(std::max(t.z, 1e-300));
   log_evidence_ += log_z;
@@ -187,7 +188,7 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
   const bool point_u = sd_u < 1e-12;
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;
   const double d = std::max(0.0, p.vzz - (point_u ? 0.0 : slope * p.vuz));
-  const double inv_s = 1.0 / std::sqrt(1.0 + d);
+  const double inv_s = 1.0 / std::sqrt(1.0 + d + obs.extra_eta_var);
   const double lapse = obs.lapse;
   const int n = point_u ? 0 : static_cast<int>(table.size()) - 1;
   double W = 0.0, Z1 = 0.0, S1 = 0.0, SS1 = 0.0, S = 0.0, SS = 0.0;

@@ -49,6 +49,9 @@ struct BinaryObservation {
   std::function<double(double)> F;
   double lapse = 0.0;
   bool yes = false;
+  // Independent Gaussian noise added to eta (variance, in eta's units): what
+  // a statistical linearisation leaves unexplained (strategy bayes's wide dots).
+  double extra_eta_var = 0.0;
 };
 
 enum class Update { kQuadrature, kLinearised };

@@ -45,6 +45,11 @@ constexpr double kPriorH1 = 0.5;
 // SD to a third).
 constexpr double kQuestShrink = 0.3;
 constexpr int kMaxFieldResponses = 4000;
+// Nothing is worth asking below these expected reductions of U per second:
+// once an opacity is believed present, one cell's worth of uncertainty every
+// 50 s of the person's time; while it is undecided, far less (only the
+// healthy verdict or the budget should end such a session).
+constexpr double kMinScorePerSDecided = 0.02;
 constexpr double kMinScorePerS = 1e-3;
 
 double inv_normal(double p) { return boost::math::quantile(boost::math::normal(), p); }
@@ -108,8 +113,6 @@ struct BayesModel::Impl {
   double cells_per_node = 1.0;
 
   std::vector<Cell> tests;          // cells a beam may probe (footprint inside the pupil, node-aligned)
-  std::vector<Cell> wide_centres;   // wide-dot centres
-  std::vector<int> wide_k;          // dot radii in pixels
 
   std::vector<double> lengths_mm;
   std::vector<GaussianField> fields;
@@ -183,8 +186,12 @@ struct BayesModel::Impl {
   }
 
   // The footprint-mean share A of a wide dot, statistically linearised
-  // under field g: A = mean over the footprint's nodes of (1 - a(f_n)).
-  LinearForm wide_share_form(const GaussianField& g, glm::dvec2 centre, double radius_mm) const {
+  // under field g: A = mean over the footprint's nodes of (1 - a(f_n)). The
+  // coefficients E[a'(f_n)] give Cov(A, f) exactly (Stein's lemma); the
+  // variance of A they imply falls short of its own, approximated by
+  // sum_nm w_n w_m sd(a_n) sd(a_m) corr(f_n, f_m); the shortfall is returned
+  // in `residual_var` and enters the likelihood as noise.
+  LinearForm wide_share_form(const GaussianField& g, glm::dvec2 centre, double radius_mm, double& residual_var) const {
     std::vector<int> in;
     for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
       if (glm::length(node_xy[n] - centre) <= radius_mm) in.push_back(n);
@@ -192,12 +199,25 @@ struct BayesModel::Impl {
     if (in.empty()) in.push_back(cell_form(pixel_from_lens(proto, centre)).terms.front().first);
     LinearForm f;
     const double w = 1.0 / in.size();
-    for (int n : in) {
-      const double m = g.mean()[n], v = g.covariance()(n, n);
-      const double slope = link.d_mean_a(m, v);
-      f.terms.emplace_back(n, -w * slope);
-      f.offset += w * (1.0 - link.mean_a(m, v)) + w * slope * m;
+    std::vector<double> slope(in.size()), sd_a(in.size()), sd_f(in.size());
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const int n = in[k];
+      const double m = g.mean()[n], v = std::max(1e-12, g.covariance()(n, n));
+      slope[k] = link.d_mean_a(m, v);
+      sd_a[k] = std::sqrt(link.var_a(m, v));
+      sd_f[k] = std::sqrt(v);
+      f.terms.emplace_back(n, -w * slope[k]);
+      f.offset += w * (1.0 - link.mean_a(m, v)) + w * slope[k] * m;
     }
+    double var_true = 0.0, var_lin = 0.0;
+    for (std::size_t a = 0; a < in.size(); ++a) {
+      for (std::size_t b = 0; b < in.size(); ++b) {
+        const double c = g.covariance()(in[a], in[b]);
+        var_true += sd_a[a] * sd_a[b] * c / (sd_f[a] * sd_f[b]);
+        var_lin += slope[a] * slope[b] * c;
+      }
+    }
+    residual_var = std::max(0.0, w * w * (var_true - var_lin));
     return f;
   }
 
@@ -217,8 +237,10 @@ struct BayesModel::Impl {
         o.u = cell_form(s.cell);
         o.F = [L, phi_c](double f) { return (1.0 - phi_c * (1.0 - L.a(f)) - kFadingThreshold) / kFadingSd; };
       } else {
-        o.u = wide_share_form(g, c_xy, r_f);
+        double residual = 0.0;
+        o.u = wide_share_form(g, c_xy, r_f, residual);
         o.F = [phi_c](double A) { return (1.0 - phi_c * std::clamp(A, 0.0, 1.0) - kFadingThreshold) / kFadingSd; };
+        o.extra_eta_var = phi_c * phi_c * residual / (kFadingSd * kFadingSd);
       }
       return o;
     }
@@ -239,8 +261,11 @@ struct BayesModel::Impl {
       o.u = cell_form(s.cell);
       o.F = [L](double f) { return L.log_share(f) / kWeber; };
     } else {
-      o.u = wide_share_form(g, c_xy, r_f);
+      double residual = 0.0;
+      o.u = wide_share_form(g, c_xy, r_f, residual);
       o.F = [](double A) { return std::log(std::clamp(A, 1e-4, 1.0)) / kWeber; };
+      const double A0 = std::clamp(o.u.offset + [&] { double s = 0.0; for (const auto& [n, c] : o.u.terms) s += c * g.mean()[n]; return s; }(), 0.05, 1.0);
+      o.extra_eta_var = residual / (kWeber * kWeber * A0 * A0);
     }
     return o;
   }
@@ -287,9 +312,9 @@ struct BayesModel::Impl {
   // stream keyed by the number of answers, so it is deterministic.
   // Averaged over the three length scales with equal weight, not by their
   // evidence: a short-range field keeps doubt where no beam has been, which
-  // the smooth field of highest evidence forgets (a healthy verdict from it
-  // alone missed the thin spokes of e3-cortical; the largest of the three
-  // kept healthy eyes for 1,400 answers).
+  // the smooth field of highest evidence forgets (measured: a healthy
+  // verdict weighted by evidence missed the thin peripheral spokes of
+  // e3-cortical after 72 answers). The price is longer healthy sessions.
   double p_exists_h1() const {
     double p = 0.0;
     for (const auto& g : fields) p += p_exists(g);
@@ -380,23 +405,6 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
     if (glm::length(m.node_xy[n]) + m.beam <= safe) m.tests.push_back(m.nodes[n]);
   }
   if (m.tests.empty()) m.tests.push_back(Cell{0, 0});
-  // Wide dots of about 0.5 and 1 mm footprint radius (eye-model.md 4), on a
-  // lattice of about their radius.
-  const double unit = 2.0 * m.beam;  // p f_l / f_m (or the measured beam's)
-  for (double target_mm : {0.5, 1.0}) {
-    const int k = static_cast<int>(std::lround(target_mm / unit - 0.5));
-    if (k < 1) continue;
-    const double r_f = beam_radius_mm(prototype, k);
-    if (r_f > safe) continue;
-    const int step = std::max(m.stride, static_cast<int>(std::lround(r_f / m.pitch / m.stride)) * m.stride);
-    for (const Cell& c : m.tests) {
-      if (c.i % step != 0 || c.j % step != 0) continue;
-      if (glm::length(m.xy(c)) + r_f > safe) continue;
-      m.wide_centres.push_back(c);
-      m.wide_k.push_back(k);
-    }
-  }
-
   // H1 prior: f = g + e, g a common offset, e Matern-3/2 with length l.
   // Sparse (probit link): 5% of the lens opaque a priori (P(a >= crit) =
   // 0.05 per cell), total SD 1.28 split 1.0 local / 0.8 common.
@@ -407,7 +415,14 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   const double mu = m.link.probit ? m.f_crit - 1.645 * total_sd : 0.05;
   m.lengths_mm = {0.25, 0.5, 1.0};
   for (double l : m.lengths_mm) {
-    Eigen::VectorXd mean = Eigen::VectorXd::Constant(M + 1, mu);
+    // The prior mean rises towards the pupil edge: cortical opacities start
+    // at the lens equator and reach inwards as spokes (LOCS III grades
+    // cortical cataract by how far they reach), so the periphery is where an
+    // opacity is likeliest a priori (12% of cells at the edge against 5% on
+    // average). Without it a smooth field trusted central answers about the
+    // periphery and declared e3-cortical's peripheral spokes absent.
+    Eigen::VectorXd mean(M + 1);
+    for (int a = 0; a < M; ++a) mean[a] = mu + (m.link.probit ? 0.6 : 0.05) * glm::dot(m.node_xy[a], m.node_xy[a]) / (R * R);
     mean[M] = kRhoMean;
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 1, M + 1);
     for (int a = 0; a < M; ++a) {
@@ -494,8 +509,15 @@ void BayesModel::tell(const Trial& trial) {
 std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s) {
   Impl& m = *impl_;
   (void)session_time_s;
-  const GaussianField& g = m.fields[m.best_field()];
-  const auto st = m.node_stats(g);
+  // Stopping rules read the field of highest evidence; questions are scored
+  // under the three length scales in turn (answer n under field n mod 3), so
+  // that a cell only the smooth field believes clear, by correlation with its
+  // neighbours, is still asked about (measured: scoring under the best field
+  // alone never probed the centre of e2-nuclear on the dual LCD and
+  // declared it clear).
+  const auto st = m.node_stats(m.fields[m.best_field()]);
+  const GaussianField& g = m.fields[m.field_trials % m.fields.size()];
+  const auto sp = m.node_stats(g);
   const auto h0 = m.h0_summary();
   const double pi1 = m.p_h1();
   const double pi0 = 1.0 - pi1;
@@ -525,15 +547,16 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
   double p_cat = pi1 * p_max;
   bool absent = pi1 <= 0.05;
   // Once the field itself looks clear, the Monte Carlo P(some cell opaque | H1)
-  // decides (every fourth answer: it costs a Cholesky of the field).
-  if (!absent && pi1 * p_max < 0.05 && e_opaque < 3.0 && m.field_trials % 4 == 0) {
+  // decides (every 25th answer: it costs a Cholesky of each field, and the
+  // time to choose a question is a goal; p95 stays clear of it).
+  if (!absent && pi1 * p_max < 0.05 && e_opaque < 3.0 && m.field_trials % 25 == 0) {
     absent = pi1 * m.p_exists_h1() <= 0.05;
   }
   if (absent) {
     stop_reason_ = m.opts.screen ? "cataract_present decided (absent)" : "no opacity at 95%";
     return std::nullopt;
   }
-  if (pi1 >= 0.95 && p_cat < 0.95 && m.field_trials % 5 == 0) p_cat = pi1 * m.p_exists_h1();
+  if (pi1 >= 0.95 && p_cat < 0.95 && m.field_trials % 25 == 0) p_cat = pi1 * m.p_exists_h1();
   if (m.opts.screen && p_cat >= 0.95) {
     stop_reason_ = "cataract_present decided (present)";
     return std::nullopt;
@@ -559,12 +582,12 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     if (!m.node_inside[n]) continue;
     double wn = 0.0;
     if (want_opacity) {
-      wn += 4.0 * st.dp[n] * st.dp[n];
-      between += m.cells_per_node * 4.0 * st.p[n] * st.p[n];
+      wn += 4.0 * sp.dp[n] * sp.dp[n];
+      between += m.cells_per_node * 4.0 * sp.p[n] * sp.p[n];
     }
     if (want_att) {
-      wn += st.dea[n] * st.dea[n] / (t_a * t_a);
-      between += m.cells_per_node * std::pow(st.ea[n] - h0.a_mean, 2) / (t_a * t_a);
+      wn += sp.dea[n] * sp.dea[n] / (t_a * t_a);
+      between += m.cells_per_node * std::pow(sp.ea[n] - h0.a_mean, 2) / (t_a * t_a);
     }
     w[n] = m.cells_per_node * wn;
   }
@@ -651,15 +674,11 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     consider_field(s);
     consider_brightness(t, 0);
   }
-  for (std::size_t k = 0; k < m.wide_centres.size(); ++k) {
-    Stimulus s;
-    s.task = Task::kScan;
-    s.cell = m.wide_centres[k];
-    s.dot_radius_px = m.wide_k[k];
-    s.dwell_s = m.opts.scan_dwell_s;
-    consider_field(s);
-    consider_brightness(m.wide_centres[k], m.wide_k[k]);
-  }
+  // Wide dots (eye-model.md 4) are not offered: their answers are told
+  // (a human session may use them) through the statistically linearised
+  // footprint mean, but measured on the example eyes that likelihood is too
+  // weak to localise what a faded wide dot found, and planning with them
+  // ended e2-nuclear "clear" after 36 answers.
 
   // --- PSF and contrast (prototypes with a programmable near layer) ---
   const bool want_psf = m.wants(MapKind::kPsf) && !m.opts.screen;
@@ -724,7 +743,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     stop_reason_ = "targets met";
     return std::nullopt;
   }
-  if (best.score < kMinScorePerS) {
+  if (best.score < (p_cat >= 0.95 ? kMinScorePerSDecided : kMinScorePerS)) {
     stop_reason_ = "nothing left worth asking";
     return std::nullopt;
   }

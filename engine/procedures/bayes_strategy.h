@@ -32,8 +32,7 @@
 //
 // The planner scores every question it could ask now: a single-pixel scan and
 // a brightness match (two levels: the predictive median and the opacity
-// criterion) at every cell whose beam lies inside the pupil, wide-dot scans
-// and matches (dots of about 0.5 and 1 mm radius on a coarse lattice), and on
+// criterion) at every cell whose beam lies inside the pupil, and on
 // the dual LCD the next PSF match or contrast trial of the cells that need
 // one. Uncertainty of the map set, U, is a sum over the cells inside the pupil
 // of one term per requested map, each in units where 1 is "this cell is as
@@ -48,8 +47,8 @@
 // Letham et al. 2022) divided by its expected response time (a passed scan
 // costs the dwell, anything else a response time of 1.2 s).
 //
-// Stops at the response or time budget, when no question is worth 1e-3 units
-// per second, when no opacity is believed at 95% (a healthy eye), in
+// Stops at the response or time budget, when no question is worth 0.02 units
+// per second (an opacity believed present) or 1e-3 (undecided), when no opacity is believed at 95% (a healthy eye), in
 // screening mode once cataract_present is decided either way at 95%, and
 // otherwise once every requested map meets its target.
 //
