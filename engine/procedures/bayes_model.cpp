@@ -45,12 +45,9 @@ constexpr double kPriorH1 = 0.5;
 // SD to a third).
 constexpr double kQuestShrink = 0.3;
 constexpr int kMaxFieldResponses = 4000;
-// Nothing is worth asking below these expected reductions of U per second:
-// once an opacity is believed present, one cell's worth of uncertainty every
-// 50 s of the person's time; while it is undecided, far less (only the
-// healthy verdict or the budget should end such a session).
+// Once an opacity is believed present, nothing is worth asking below one
+// cell's worth of uncertainty every 50 s of the person's time.
 constexpr double kMinScorePerSDecided = 0.02;
-constexpr double kMinScorePerS = 1e-3;
 
 double inv_normal(double p) { return boost::math::quantile(boost::math::normal(), p); }
 
@@ -591,7 +588,15 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     }
     w[n] = m.cells_per_node * wn;
   }
-  if (m.opts.screen) between *= 10.0;  // screening is about H0 against H1 first
+  // Screening: the decision itself is what is uncertain. Var(cataract_present)
+  // is weighed as much as the whole map (one unit per cell), or questions
+  // that only tell H0 from H1 look worth nothing while every cell's own
+  // P(opaque) is small.
+  if (m.opts.screen) {
+    int inside = 0;
+    for (int n = 0; n < M; ++n) inside += m.node_inside[n];
+    between = std::max(between, 4.0 * m.cells_per_node * inside);
+  }
 
   bool targets_met = !m.opts.screen;
   if (!m.opts.screen) {
@@ -743,7 +748,10 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     stop_reason_ = "targets met";
     return std::nullopt;
   }
-  if (best.score < (p_cat >= 0.95 ? kMinScorePerSDecided : kMinScorePerS)) {
+  // While cataract_present is undecided only a verdict or the budget ends the
+  // session (measured: stopping on a low score ended screening sessions
+  // "undecided, probably clear" after 30 answers on 10 of 14 cataracts).
+  if (p_cat >= 0.95 && best.score < kMinScorePerSDecided) {
     stop_reason_ = "nothing left worth asking";
     return std::nullopt;
   }

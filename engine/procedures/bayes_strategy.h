@@ -48,7 +48,7 @@
 // costs the dwell, anything else a response time of 1.2 s).
 //
 // Stops at the response or time budget, when no question is worth 0.02 units
-// per second (an opacity believed present) or 1e-3 (undecided), when no opacity is believed at 95% (a healthy eye), in
+// per second once an opacity is believed present, when no opacity is believed at 95% (a healthy eye), in
 // screening mode once cataract_present is decided either way at 95%, and
 // otherwise once every requested map meets its target.
 //

@@ -112,7 +112,7 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   ASSERT_EQ(full.exit_code, 0) << full.err;
   const json expected = deterministic_part(dir + "/full/maps.json");
   const int total = expected["responses"]["total"].get<int>();
-  ASSERT_GT(total, 500);
+  ASSERT_GT(total, 250);  // long enough to be killed twice, 100 answers apart
 
   // Kill a paced run twice at different points, resuming in between.
   const std::string killed = dir + "/killed";
