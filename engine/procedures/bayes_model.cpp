@@ -410,7 +410,14 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   const double s_common = m.link.probit ? 0.8 : 0.15;
   const double total_sd = std::hypot(s_local, s_common);
   const double mu = m.link.probit ? m.f_crit - 1.645 * total_sd : 0.05;
-  m.lengths_mm = {0.25, 0.5, 1.0};
+  // Length scales anchored to the cohort's opacity sizes (log-normal areas,
+  // median 0.8 mm^2, 2.5th percentile about 0.27 mm^2: blobs 0.3-1 mm
+  // across; spokes about 0.3 mm wide and 1-2 mm long). Measured on the
+  // screening study: {0.25, 0.5, 1} mm kept doubt about opacities smaller
+  // than any in the cohort and took a median 1,038 answers to clear a
+  // healthy eye (sensitivity 0.93); {0.5, 1, 2} takes 288 and reaches
+  // sensitivity and specificity 1.0 by 4 minutes.
+  m.lengths_mm = {0.5, 1.0, 2.0};
   for (double l : m.lengths_mm) {
     // The prior mean rises towards the pupil edge: cortical opacities start
     // at the lens equator and reach inwards as spokes (LOCS III grades

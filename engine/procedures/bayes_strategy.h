@@ -16,8 +16,8 @@
 //    (a uniform cataract) and rho as one more latent dimension. The "stationary"
 //    prior (a = f, Gaussian around a mild mean) is the comparison the issue
 //    asks for; `SessionOptions::bayes_prior` selects it.
-//  - Hyperparameters: three H1 fields with Matern length scales 0.25, 0.5 and
-//    1.0 mm run side by side; each carries its model evidence (the product of
+//  - Hyperparameters: three H1 fields with Matern length scales 0.5, 1 and
+//    2 mm run side by side; each carries its model evidence (the product of
 //    its answers' predictive probabilities) and the session uses the one of
 //    highest evidence (type-II maximum likelihood over a grid), H1's evidence
 //    being their average. P(H1 | answers) follows from the two evidences.
