@@ -81,7 +81,7 @@ TEST(BayesStrategy, ReachesThePapersAccuracyInAQuarterOfItsResponses) {
 }
 
 TEST(BayesStrategy, AHealthyEyeEndsWithNoOpacityFirmlyBelieved) {
-  // On the dual LCD (seed 1: 259 responses; the phone's finer lattice takes
+  // On the dual LCD (seed 1: 183 responses; the phone's finer lattice takes
   // far longer, see the closing note of issue 5). A clear lens asks no PSF
   // questions.
   const BayesRun d = run("e1-healthy", "dual_lcd");
