@@ -14,8 +14,15 @@ namespace {
 
 std::string temporary_name(const std::string& path) {
   // Keeps the extension so writers that choose a format by it still can.
+  // Appended piece by piece: GCC 12 at -O3 misreads a chain of operator+ as
+  // an overlapping memcpy (-Werror=restrict, GCC bug 105329).
   const std::filesystem::path p(path);
-  return (p.parent_path() / ("." + p.stem().string() + ".partial-" + std::to_string(::getpid()) + p.extension().string())).string();
+  std::string name = ".";
+  name += p.stem().string();
+  name += ".partial-";
+  name += std::to_string(::getpid());
+  name += p.extension().string();
+  return (p.parent_path() / name).string();
 }
 
 Status sync_and_rename(const std::string& tmp, const std::string& path) {
