@@ -55,10 +55,10 @@ Projected project(const BinaryObservation& obs, const Eigen::VectorXd& m, const 
 }
 
 // The tilted moments for outcome `yes`, by a trapezoid rule over u on
-// [-half_width, half_width] SDs with `step` (spectrally accurate for a
+// +-8 SDs (fine, step 0.02) or +-6 (coarse, 0.25) with `step` (spectrally accurate for a
 // Gaussian weight times a smooth function), zeta integrated in closed form.
 // exp(-t^2 / 2) at the nodes k * step, k = 0..n (the rule is symmetric).
-const std::vector<double>& weight_table(double half_width, double step) {
+const std::vector<double>& weight_table(double step) {
   static const std::vector<double> fine = [] {
     std::vector<double> w;
     for (int k = 0; k <= 400; ++k) w.push_back(std::exp(-0.5 * (k * 0.02) * (k * 0.02)));
@@ -69,12 +69,11 @@ const std::vector<double>& weight_table(double half_width, double step) {
     for (int k = 0; k <= 24; ++k) w.push_back(std::exp(-0.5 * (k * 0.25) * (k * 0.25)));
     return w;
   }();
-  (void)half_width;
   return step < 0.1 ? fine : coarse;
 }
 
 template <class Fn>
-Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double half_width, double step, double extra_var) {
+Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double step, double extra_var) {
   const double sd_u = std::sqrt(p.vuu);
   const bool point_u = sd_u < 1e-12;
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;              // E[zeta | u] slope
@@ -82,7 +81,7 @@ Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double half_widt
   const double s = std::sqrt(1.0 + d + extra_var);
   const double sign = yes ? 1.0 : -1.0;
   double W = 0.0, Z = 0.0, Su = 0.0, Suu = 0.0, Sz = 0.0, Suz = 0.0, Szz = 0.0;
-  const std::vector<double>& table = weight_table(half_width, step);
+  const std::vector<double>& table = weight_table(step);
   const int n = point_u ? 0 : static_cast<int>(table.size()) - 1;
   for (int k = -n; k <= n; ++k) {
     const double t = k * step;
@@ -120,9 +119,7 @@ Eigen::VectorXd sigma_times(const LinearForm& f, const Eigen::MatrixXd& cov) {
   return v;
 }
 
-constexpr double kFineHalfWidth = 8.0;
 constexpr double kFineStep = 0.02;
-constexpr double kCoarseHalfWidth = 6.0;
 constexpr double kCoarseStep = 0.25;
 
 }  // namespace
@@ -141,10 +138,10 @@ double GaussianField::update(const BinaryObservation& obs, Update method) {
     const double h = 1e-5 * std::max(1.0, std::sqrt(p.vuu));
     const double f0 = obs.F(p.mu_u);
     const double slope = (obs.F(p.mu_u + h) - obs.F(p.mu_u - h)) / (2.0 * h);
-    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, obs.lapse, obs.yes, kFineHalfWidth, kFineStep,
+    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, obs.lapse, obs.yes, kFineStep,
              obs.extra_eta_var);
   } else {
-    t = tilt(p, obs.F, obs.lapse, obs.yes, kFineHalfWidth, kFineStep, obs.extra_eta_var);
+    t = tilt(p, obs.F, obs.lapse, obs.yes, kFineStep, obs.extra_eta_var);
   }
   const double log_z = std::log(std::max(t.z, 1e-300));
   log_evidence_ += log_z;
@@ -183,7 +180,7 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
   // Both outcomes in one pass of the coarse rule: z(no) = -z(yes), so one
   // Phi per node serves both; only the moments of u are needed.
   const Projected p = project(obs, mean_, cov_);
-  const std::vector<double>& table = weight_table(kCoarseHalfWidth, kCoarseStep);
+  const std::vector<double>& table = weight_table(kCoarseStep);
   const double sd_u = std::sqrt(p.vuu);
   const bool point_u = sd_u < 1e-12;
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;
@@ -191,7 +188,7 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
   const double inv_s = 1.0 / std::sqrt(1.0 + d + obs.extra_eta_var);
   const double lapse = obs.lapse;
   const int n = point_u ? 0 : static_cast<int>(table.size()) - 1;
-  double W = 0.0, Z1 = 0.0, S1 = 0.0, SS1 = 0.0, S = 0.0, SS = 0.0;
+  double W = 0.0, Z1 = 0.0, S1 = 0.0, S = 0.0;
   for (int k = -n; k <= n; ++k) {
     const double w = point_u ? 1.0 : table[std::abs(k)];
     const double du = sd_u * k * kCoarseStep;
@@ -200,9 +197,7 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
     W += w;
     Z1 += w * m1;
     S1 += w * du * m1;
-    SS1 += w * du * du * m1;
     S += w * du;
-    SS += w * du * du;
   }
   Prediction out;
   out.var_u = p.vuu;
@@ -212,8 +207,6 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
   // Var(E[u | y]) = sum_y P(y) (E[u | y] - E[u])^2, E[u] = S / W (0 up to rule error).
   const double mean_all = S / W;
   const double e1 = S1 / Z1, e0 = (S - S1) / (W - Z1);
-  (void)SS1;
-  (void)SS;
   out.expected_var_u_reduction =
       std::max(0.0, z1 * (e1 - mean_all) * (e1 - mean_all) + z0 * (e0 - mean_all) * (e0 - mean_all));
   return out;

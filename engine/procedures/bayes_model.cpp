@@ -111,7 +111,6 @@ struct BayesModel::Impl {
 
   std::vector<Cell> tests;          // cells a beam may probe (footprint inside the pupil, node-aligned)
 
-  std::vector<double> lengths_mm;
   std::vector<GaussianField> fields;
 
   // H0: grid over haze a_h and rho.
@@ -126,6 +125,7 @@ struct BayesModel::Impl {
   std::optional<Cell> c0_cell;
   std::set<Cell> halo_wide;
   Candidate::Kind last_kind = Candidate::kField;
+  bool trace = false;  // CATRA_BAYES_TRACE set: one line per question on stderr
   int field_trials = 0;
 
   bool wants(MapKind k) const { return opts.maps.count(k) > 0; }
@@ -248,8 +248,7 @@ struct BayesModel::Impl {
     const double phi_j = std::max(1e-6, pupil_share(beam, pupil.mean, r_j));
     const double known = std::log(s.luminance_rel / s.reference_luminance_rel) + std::log(phi_c / phi_j);
     const LinearForm ref = cell_form(s.reference_cell);
-    const auto [m_j, v_j] = g.moments(ref);
-    (void)v_j;
+    const double m_j = g.moments(ref).first;
     const double cj = link.d_neg_log_share(m_j);
     o.zeta.terms.emplace_back(rho_index, -kLn10 * (r_c * r_c - r_j * r_j) / kWeber);
     for (const auto& [n, w] : ref.terms) o.zeta.terms.emplace_back(n, cj * w / kWeber);
@@ -261,7 +260,7 @@ struct BayesModel::Impl {
       double residual = 0.0;
       o.u = wide_share_form(g, c_xy, r_f, residual);
       o.F = [](double A) { return std::log(std::clamp(A, 1e-4, 1.0)) / kWeber; };
-      const double A0 = std::clamp(o.u.offset + [&] { double s = 0.0; for (const auto& [n, c] : o.u.terms) s += c * g.mean()[n]; return s; }(), 0.05, 1.0);
+      const double A0 = std::clamp(g.moments(o.u).first, 0.05, 1.0);
       o.extra_eta_var = residual / (kWeber * kWeber * A0 * A0);
     }
     return o;
@@ -374,6 +373,7 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   m.opts = options;
   m.pupil = pupil_radius_mm;
   m.quest = &quest;
+  m.trace = std::getenv("CATRA_BAYES_TRACE") != nullptr;
   m.pitch = scan_pitch_mm(prototype);
   m.beam = beam_radius_mm(prototype, 0);
   // Nodes no finer than about the phone's pitch: finer lattices (the DLP's
@@ -417,8 +417,7 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   // than any in the cohort and took a median 1,038 answers to clear a
   // healthy eye (sensitivity 0.93); {0.5, 1, 2} takes 288 and reaches
   // sensitivity and specificity 1.0 by 4 minutes.
-  m.lengths_mm = {0.5, 1.0, 2.0};
-  for (double l : m.lengths_mm) {
+  for (double l : {0.5, 1.0, 2.0}) {
     // The prior mean rises towards the pupil edge: cortical opacities start
     // at the lens equator and reach inwards as spokes (LOCS III grades
     // cortical cataract by how far they reach), so the periphery is where an
@@ -456,8 +455,6 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
 
 BayesModel::~BayesModel() = default;
 
-int BayesModel::nodes() const { return static_cast<int>(impl_->nodes.size()); }
-double BayesModel::p_h1() const { return impl_->p_h1(); }
 
 double BayesModel::p_cataract() const {
   // P(cataract_present) = P(H1) P(some cell inside the pupil opaque | H1),
@@ -510,9 +507,8 @@ void BayesModel::tell(const Trial& trial) {
   }
 }
 
-std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s) {
+std::optional<Stimulus> BayesModel::plan(int trial_index) {
   Impl& m = *impl_;
-  (void)session_time_s;
   // Stopping rules read the field of highest evidence; questions are scored
   // under the three length scales in turn (answer n under field n mod 3), so
   // that a cell only the smooth field believes clear, by correlation with its
@@ -669,10 +665,8 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     // the opacity criterion.
     Stimulus probe = brightness(t, k, ref, 0.0);
     const BinaryObservation o = m.observation(g, probe, true);
-    const auto [mu_u, v_u] = g.moments(o.u);
-    (void)v_u;
-    const double eta_at_zero = o.F(mu_u) + o.zeta.offset +
-                               [&] { double s = 0.0; for (const auto& [i, c] : o.zeta.terms) s += c * g.mean()[i]; return s; }();
+    const double mu_u = g.moments(o.u).first;
+    const double eta_at_zero = o.F(mu_u) + g.moments(o.zeta).first;
     consider_field(brightness(t, k, ref, -eta_at_zero * kWeber));
     const double eta_crit = std::log(1.0 - m.opts.opacity_criterion) / kWeber + (eta_at_zero - o.F(mu_u));
     consider_field(brightness(t, k, ref, -eta_crit * kWeber));
@@ -768,7 +762,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index, double session_time_s)
     best.stimulus.orientation = rng.uniform_int(best.stimulus.n_orientations);
   }
   m.last_kind = best.kind;
-  if (std::getenv("CATRA_BAYES_TRACE")) {
+  if (m.trace) {
     std::fprintf(stderr, "t=%d pi1=%.4f logZ1=%.2f logZ0=%.2f pmax=%.3f emis=%.1f eop=%.1f rms=%.3f best=%s k=%d cell=(%d,%d) score=%.4f L=%.3f/%.3f\n",
                  m.field_trials, pi1, m.log_evidence_h1(), m.h0_log_evidence, p_max, e_mis, e_opaque,
                  n_opaque ? std::sqrt(sd2_opaque / n_opaque) : 0.0, task_name(best.stimulus.task),
@@ -784,7 +778,7 @@ void BayesModel::fill(MapSet& out) const {
   const auto h0 = m.h0_summary();
   const double pi1 = m.p_h1(), pi0 = 1.0 - pi1;
   const Estimate c0 = m.c0 ? m.c0->threshold() : Estimate{0.05, 0.05};
-  int opaque = 0, cells_opaque_wide = 0;
+  int opaque = 0;
   glm::dvec2 sum(0.0);
   for (const Cell& c : cells_within_radius(m.proto, m.pupil.mean)) {
     CellMaps cm;
@@ -805,7 +799,6 @@ void BayesModel::fill(MapSet& out) const {
     }
     // PSF and contrast: measured at the probed cells; a cell takes the nearest
     // measured opaque cell's values when it is itself opaque, the clear lens's otherwise.
-    const Cell probe = pixel_from_lens(m.proto, cm.xy_mm);
     const PsfMeasure* psf = nullptr;
     const ContrastMeasure* con = nullptr;
     if (is_opaque) {
@@ -820,7 +813,6 @@ void BayesModel::fill(MapSet& out) const {
         if (d < bd && d <= 1.5 * m.pitch * m.stride) bd = d, con = meas.get();
       }
     }
-    (void)probe;
     Estimate beta{0.0, 0.05}, sigma{0.0, 0.5};
     if (is_opaque) {
       beta = psf ? psf->beta() : Estimate{std::clamp(mean, 0.0, 1.0), 0.3};
@@ -835,7 +827,6 @@ void BayesModel::fill(MapSet& out) const {
         const double ct = beta.mean < 1.0 ? std::min(1.0, c0.mean / (1.0 - beta.mean)) : 1.0;
         contrast = {ct, std::max(c0.sd, ct * 0.3)};
       }
-      cells_opaque_wide += psf && psf->sigma_deg().mean >= kFoveaRadiusDeg;
     }
     if (m.wants(MapKind::kPsf)) {
       cm.psf_beta = beta;
@@ -854,7 +845,7 @@ void BayesModel::fill(MapSet& out) const {
         "% of the lens is opaque, so brightness matches fix attenuation only relative to the clearest cells; its "
         "absolute level rests on the scan answers (see the SDs)");
   }
-  const int wide = static_cast<int>(m.halo_wide.size()) + 0 * cells_opaque_wide;
+  const int wide = static_cast<int>(m.halo_wide.size());
   if (wide > 0) {
     out.summary.warnings.push_back("halo wider than the fovea at " + std::to_string(wide) +
                                    " cells: the PSF width there is not measurable, contrast was measured instead");

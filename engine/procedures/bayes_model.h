@@ -23,17 +23,15 @@ class BayesModel {
   ~BayesModel();
 
   // The best question now, or nothing when a stopping rule holds.
-  std::optional<Stimulus> plan(int trial_index, double session_time_s);
+  std::optional<Stimulus> plan(int trial_index);
   void tell(const Trial& trial);
   // Fills cells, summary and warnings.
   void fill(MapSet& maps) const;
   // Why plan() stopped ("" while it has not).
   const std::string& stop_reason() const { return stop_reason_; }
 
-  // Figures for tests and studies.
-  double p_h1() const;            // P(opacities | answers)
-  double p_cataract() const;      // P(cataract_present) as reported
-  int nodes() const;
+  // P(cataract_present) as reported.
+  double p_cataract() const;
 
  private:
   struct Impl;

@@ -26,7 +26,7 @@ std::optional<Stimulus> BayesStrategy::next() {
     planned_ = s;
     return planned_;
   }
-  planned_ = model_->plan(trials_told_, 0.0);
+  planned_ = model_->plan(trials_told_);
   if (!planned_) done_ = true;
   return planned_;
 }
