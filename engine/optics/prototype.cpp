@@ -1,6 +1,7 @@
 #include "engine/optics/prototype.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -27,6 +28,9 @@ Prototype dual_lcd() {
   p.contrast_ratio = 550.0;
   p.max_luminance_cd_m2 = 700.0;
   p.tests = {Task::kPupil, Task::kScan, Task::kBrightness, Task::kContrast, Task::kPsf};
+  p.far_width_px = p.near_width_px = 1280;
+  p.far_height_px = p.near_height_px = 1024;
+  p.near_pixel_pitch_mm = p.pixel_pitch_mm;
   return p;
 }
 
@@ -42,6 +46,8 @@ Prototype dlp_mask() {
   p.contrast_ratio = 2000.0;
   p.max_luminance_cd_m2 = 1000.0;
   p.tests = {Task::kPupil, Task::kScan, Task::kBrightness};
+  p.far_width_px = 800;
+  p.far_height_px = 600;
   return p;
 }
 
@@ -57,6 +63,8 @@ Prototype phone() {
   p.contrast_ratio = 300.0;
   p.max_luminance_cd_m2 = 300.0;
   p.tests = {Task::kPupil, Task::kScan, Task::kBrightness};
+  p.far_width_px = 240;
+  p.far_height_px = 400;
   return p;
 }
 
@@ -153,6 +161,36 @@ Result<Prototype> parse_prototype_toml(const std::string& text, const std::strin
     p.beam_radius_mm_override = *beam.value();
   }
 
+  // A [width, height] pair of pixel counts.
+  auto pixels = [&](const std::string& key, int& w, int& h) -> Status {
+    auto v = t.numbers(key);
+    CATRA_TRY(v);
+    if (!v.value()) return {};
+    const std::vector<double>& xs = *v.value();
+    if (xs.size() != 2 || xs[0] != std::floor(xs[0]) || xs[1] != std::floor(xs[1]) || xs[0] < 16 || xs[1] < 16 ||
+        xs[0] > 16384 || xs[1] > 16384) {
+      return t.error(key, "must be [width, height], whole pixel counts in 16 .. 16384");
+    }
+    w = static_cast<int>(xs[0]);
+    h = static_cast<int>(xs[1]);
+    return {};
+  };
+  CATRA_TRY(pixels("far_layer_px", p.far_width_px, p.far_height_px));
+  p.near_width_px = p.far_width_px;
+  p.near_height_px = p.far_height_px;
+  p.near_pixel_pitch_mm = p.near_layer == NearLayer::kLcd ? p.pixel_pitch_mm : 0.0;
+  if (t.has("near_layer_px") && p.near_layer != NearLayer::kLcd) {
+    return t.error("near_layer_px", "only an lcd near layer has pixels (a pinhole mask is fixed)");
+  }
+  CATRA_TRY(pixels("near_layer_px", p.near_width_px, p.near_height_px));
+  auto near_pitch = t.number("near_pixel_pitch_mm");
+  CATRA_TRY(near_pitch);
+  if (near_pitch.value()) {
+    if (p.near_layer != NearLayer::kLcd) return t.error("near_pixel_pitch_mm", "only an lcd near layer has pixels (a pinhole mask is fixed)");
+    if (!(*near_pitch.value() > 0.0)) return t.error("near_pixel_pitch_mm", "must be > 0");
+    p.near_pixel_pitch_mm = *near_pitch.value();
+  }
+
   auto tests = t.strings("tests");
   CATRA_TRY(tests);
   if (!tests.value()) return t.error("tests", "is required (a list of: pupil, scan, brightness, contrast, psf)");
@@ -201,6 +239,11 @@ std::string prototype_to_toml(const Prototype& p) {
   t.insert("gamma", p.gamma);
   t.insert("eye_relief_mm", p.eye_relief_mm);
   if (p.beam_radius_mm_override) t.insert("beam_radius_mm", *p.beam_radius_mm_override);
+  t.insert("far_layer_px", toml::array{p.far_width_px, p.far_height_px});
+  if (p.near_layer == NearLayer::kLcd) {
+    t.insert("near_layer_px", toml::array{p.near_width_px, p.near_height_px});
+    t.insert("near_pixel_pitch_mm", p.near_pixel_pitch_mm);
+  }
   toml::array tests;
   for (Task task : p.tests) tests.push_back(task_name(task));
   t.insert("tests", tests);

@@ -32,6 +32,20 @@ struct Prototype {
   std::vector<Task> tests;           // what it can run
   std::optional<double> beam_radius_mm_override;  // a measured or modelled r_b
 
+  // The screens' pixel grids (not in the paper's table; the display layer needs
+  // them to place frames). The optical axis passes through pixel (w/2, h/2) of
+  // each layer. Built-ins: the dual LCD's 18-inch 90 DPI monitors are
+  // 1280 x 1024 (0.28 mm x 1280 = 358 mm, an 18.1-inch 5:4 panel); the PK10
+  // DLP is 800 x 600 (SVGA); the Behold II is 240 x 400. A file without
+  // `far_layer_px` gets 1024 x 768.
+  int far_width_px = 1024;
+  int far_height_px = 768;
+  // A programmable (LCD) near layer: its grid and pixel pitch (Eq. 2 sizes
+  // patterns on it). Default: the far layer's.
+  int near_width_px = 1024;
+  int near_height_px = 768;
+  double near_pixel_pitch_mm = 0.0;
+
   double lens_focal_length_mm() const { return 1000.0 / lens_diopters; }
   // f_l / f_m: far-layer millimetres to cornea millimetres.
   double magnification() const { return lens_focal_length_mm() / layer_gap_mm; }
