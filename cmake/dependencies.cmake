@@ -17,3 +17,10 @@ if(_oiio_inc)
   list(FILTER _oiio_inc EXCLUDE REGEX "opencv4")
   set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_inc}")
 endif()
+
+# The presenters (display/): GLFW windows and libglvnd's GL and EGL
+# (../shared/notes/toolchain.md). GLVND names libOpenGL and libEGL apart
+# from libGL, which the presenters do not need.
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glfw3 3.3 REQUIRED)

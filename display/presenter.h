@@ -69,6 +69,10 @@ class WindowPresenter {
   // buffers (tests compare them with reference images).
   virtual Result<FrameSlice> read_back() = 0;
   virtual double refresh_hz() const = 0;
+  // The display frames the last show() put up; frame n showed slice
+  // (n / frames_per_slice) % slices, frames_per_slice = max(1, round(slice_s *
+  // refresh_hz())), so the last one showed that slice for n = frames_shown() - 1.
+  virtual long frames_shown() const = 0;
 };
 
 }  // namespace catra

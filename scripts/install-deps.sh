@@ -11,6 +11,10 @@ packages=(
   libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   libglfw3-dev libfftw3-dev libopenmpi-dev openmpi-bin
+  # The presenters (display/): GL and EGL headers (libglvnd), Mesa's software
+  # drivers for them, and an X server for the window tests (scripts/test.sh).
+  libgl-dev libegl-dev libopengl-dev libgl1-mesa-dri libglx-mesa0 libegl-mesa0
+  xvfb xauth
   gnuplot-nox fonts-dejavu-core python3
 )
 
