@@ -4,6 +4,14 @@
 # (made by GLFW, the window presenter) made it.
 catra_library(catra_display display
   SOURCES direct_display.cpp
+          stimulus_layout.cpp
+          frame_decoder.cpp
+          key_map.cpp
+          text_frames.cpp
+          offscreen_display.cpp
+          through_display_observer.cpp
+          window_display.cpp
+          human_observer.cpp
           presenter_checks.cpp
           gl_renderer.cpp
           egl_context.cpp
@@ -12,4 +20,4 @@ catra_library(catra_display display
           glfw_keys.cpp
           window_presenter.cpp
   DEPS catra_engine_core catra_engine_optics
-  PRIVATE_DEPS glfw OpenGL::OpenGL OpenGL::EGL)
+  PRIVATE_DEPS OpenImageIO::OpenImageIO glfw OpenGL::OpenGL OpenGL::EGL)

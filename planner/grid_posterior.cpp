@@ -215,8 +215,19 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
   g.counts_.assign(nk, 0);
   g.expected_.assign(g.n_stimuli_, 0.0);
   g.log_posterior_.assign(g.n_params_, 0.0);
+  g.porder_ = porder.value();
+  g.sorder_ = sorder.value();
   g.spec_ = std::move(spec);
   return g;
+}
+
+planner::Result<GridPosterior> GridPosterior::create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec) {
+  if (!f) return planner::Error{"no psychometric function"};
+  auto g = create(*f, std::move(spec));
+  if (!g.ok()) return g.error();
+  GridPosterior out = std::move(g).value();
+  out.function_ = std::move(f);
+  return out;
 }
 
 planner::Result<std::size_t> GridPosterior::stimulus_index_of(const std::vector<double>& stimulus) const {
@@ -244,14 +255,34 @@ planner::Status GridPosterior::update(const std::vector<double>& stimulus, int o
     return planner::Error{"outcome " + std::to_string(outcome) + " is out of range (0.." + std::to_string(k_outcomes_ - 1) +
                           ": " + join(spec_.outcomes) + ")"};
   const auto s = stimulus_index_of(stimulus);
-  if (!s.ok()) return s.error();
-  const double* l = likelihood_row(s.value(), outcome);
+  std::vector<double> row;
+  const double* l = nullptr;
+  if (s.ok()) {
+    l = likelihood_row(s.value(), outcome);
+  } else {
+    if (!function_) return s.error();
+    // Off the grid: evaluate the function at this stimulus for every point.
+    const std::size_t np = spec_.parameters.size(), ns = spec_.stimuli.size();
+    std::vector<double> theta(np), x(ns), p(static_cast<std::size_t>(k_outcomes_));
+    for (std::size_t i = 0; i < ns; ++i) x[sorder_[i]] = stimulus[i];
+    row.resize(n_params_);
+    for (std::size_t n = 0; n < n_params_; ++n) {
+      for (std::size_t i = 0; i < np; ++i)
+        theta[porder_[i]] = spec_.parameters[i].values[(n / param_strides_[i]) % spec_.parameters[i].values.size()];
+      function_->probabilities(theta.data(), x.data(), p.data());
+      const double v = p[static_cast<std::size_t>(outcome)];
+      if (!std::isfinite(v) || v < 0.0 || v > 1.0)
+        return planner::Error{"the psychometric function gives probability " + fmt(v) + " off the grid"};
+      row[n] = v < kNegligible ? 0.0 : v;
+    }
+    l = row.data();
+  }
   double mass = 0.0;
   for (std::size_t n = 0; n < n_params_; ++n) mass += posterior_[n] * l[n];
   if (!(mass > 0.0))
     return planner::Error{"outcome '" + spec_.outcomes[static_cast<std::size_t>(outcome)] +
                           "' has probability 0 at every parameter point the posterior allows, at this stimulus"};
-  update_index(s.value(), outcome);
+  apply_row(l, outcome);
   return {};
 }
 
@@ -264,9 +295,12 @@ planner::Status GridPosterior::update(const std::vector<double>& stimulus, const
 void GridPosterior::update_index(std::size_t stimulus_index, int outcome) {
   if (stimulus_index >= n_stimuli_) precondition_failed("update_index: stimulus index out of range");
   if (outcome < 0 || outcome >= k_outcomes_) precondition_failed("update_index: outcome out of range");
+  apply_row(likelihood_row(stimulus_index, outcome), outcome);
+}
+
+void GridPosterior::apply_row(const double* l, int outcome) {
   ++responses_;
   ++counts_[static_cast<std::size_t>(outcome)];
-  const double* l = likelihood_row(stimulus_index, outcome);
   double mass = 0.0;
   for (std::size_t n = 0; n < n_params_; ++n) mass += posterior_[n] * l[n];
   if (!(mass > 0.0)) return;

@@ -67,6 +67,11 @@ class GridPosterior {
   // Validates the spec against the function and builds the likelihood table.
   // Errors name the dimension, parameter or value and the rule broken.
   static planner::Result<GridPosterior> create(const PsychometricFunction& f, GridSpec spec);
+  // As above, keeping the function: update() then also takes stimuli off the
+  // grid (a display can only show what its pixels and codes allow, and the
+  // posterior must learn from what was shown, not from what was asked),
+  // evaluating the function at that stimulus for every parameter point.
+  static planner::Result<GridPosterior> create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec);
 
   const GridSpec& spec() const { return spec_; }
   std::size_t parameter_points() const { return n_params_; }
@@ -75,7 +80,9 @@ class GridPosterior {
 
   // Tells the answer to the stimulus actually shown. Each value must equal a
   // grid value of its dimension within 1e-9 (relative, or absolute near 0),
-  // else an Error naming the dimension and value; an outcome of probability 0
+  // else an Error naming the dimension and value — unless the posterior keeps
+  // its function (the shared_ptr create), which then gives the likelihood off
+  // the grid (such a stimulus is never a candidate of next()); an outcome of probability 0
   // at every point of the posterior's support is an Error too. On error the
   // posterior is unchanged.
   planner::Status update(const std::vector<double>& stimulus, int outcome);
@@ -124,6 +131,9 @@ class GridPosterior {
   // Row-major index of a stimulus, or an Error naming the off-grid value.
   planner::Result<std::size_t> stimulus_index_of(const std::vector<double>& stimulus) const;
   void compute_expected_entropies() const;
+  // Multiplies the posterior by one likelihood row (P(outcome | point) for
+  // every parameter point) and renormalises.
+  void apply_row(const double* likelihood, int outcome);
   const double* likelihood_row(std::size_t s, int k) const {
     return likelihood_.data() + (s * static_cast<std::size_t>(k_outcomes_) + static_cast<std::size_t>(k)) * n_params_;
   }
@@ -137,6 +147,10 @@ class GridPosterior {
   std::size_t n_stimuli_ = 0;
   std::vector<std::size_t> param_strides_;     // declared order
   std::vector<std::size_t> stimulus_strides_;  // declared order
+  // Declared dimension i is the function's argument porder_[i] (sorder_[i]).
+  std::vector<std::size_t> porder_;
+  std::vector<std::size_t> sorder_;
+  std::shared_ptr<const PsychometricFunction> function_;  // set by the shared_ptr create only
   // P(k | n, s) at [(s K + k) N + n]: stimulus-major, parameters contiguous,
   // so each candidate's K rows are one contiguous, vectorisable block.
   std::vector<double> likelihood_;

@@ -30,6 +30,10 @@ class Observer {
   // again and fails if its answer differs from the logged one (the log does
   // not belong to this eye, seed or build).
   virtual Status replay(const Trial& logged) = 0;
+  // A person asked to stop (a safe quit) instead of answering: the runner
+  // drops the answer just returned, logs nothing more and stops, leaving the
+  // session open for `--resume`. A simulated observer never asks.
+  virtual bool quit_requested() const { return false; }
 };
 
 }  // namespace catra

@@ -14,7 +14,7 @@ namespace {
 class AdjustedPupil final : public PupilMeasure {
  public:
   double ring_radius_mm() const override { return search_.ring_radius_mm(); }
-  void tell(double, bool seen) override { search_.tell(seen); }
+  void tell(double shown_mm, bool seen) override { search_.tell(seen, shown_mm); }
   bool done() const override { return search_.done(); }
   Estimate radius_mm() const override { return search_.done() ? search_.estimate() : Estimate{search_.ring_radius_mm(), 1.0}; }
 

@@ -20,7 +20,10 @@ class PupilSearch {
   static constexpr double kJudgementSdMm = 0.1;
 
   double ring_radius_mm() const { return r_mm_; }
-  void tell(bool seen);
+  // `shown_mm`: the ring's radius as the display could show it (the nearest
+  // achievable lattice radius, display/stimulus_layout.h); the crossing points
+  // are taken there, the search itself steps the asked radius on.
+  void tell(bool seen, double shown_mm);
   bool done() const { return stage_ == Stage::kDone; }
   Estimate estimate() const;
 

@@ -32,11 +32,15 @@ std::vector<double> range(double lo, double hi, double step) {
 }
 
 // A posterior built once per kind of measurement and copied for each cell:
-// the likelihood table does not depend on the cell.
+// the likelihood table does not depend on the cell. It keeps its function so
+// that it learns from a stimulus the display could only show off the grid
+// (the pupil ring at an achievable lattice radius, a PSF model pattern's
+// moments after quantisation: display/stimulus_layout.h).
 GridPosterior build(const std::string& function, GridSpec spec) {
   auto f = make_psychometric(function);
   CATRA_CHECK(f.ok(), "built-in psychometric function");
-  auto p = GridPosterior::create(*f.value(), std::move(spec));
+  std::shared_ptr<const PsychometricFunction> shared = std::move(f).value();
+  auto p = GridPosterior::create(std::move(shared), std::move(spec));
   CATRA_CHECK(p.ok(), p.ok() ? "" : p.error().message);
   return std::move(p).value();
 }
@@ -93,7 +97,7 @@ class QuestPsf final : public PsfMeasure {
     // Outcome 0 (rising with the model's value): the model looks stronger / wider.
     const planner::Status a = beta_.update({shown_beta}, stronger ? 0 : 1);
     const planner::Status b = log_sigma_.update({std::log(shown_sigma)}, wider ? 0 : 1);
-    CATRA_CHECK(a.ok() && b.ok(), "PSF stimuli come from their grids");
+    CATRA_CHECK(a.ok() && b.ok(), a.ok() ? (b.ok() ? "" : b.error().message) : a.error().message);
   }
   bool done() const override {
     return beta_.responses() >= 40 ||

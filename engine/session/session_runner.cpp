@@ -52,6 +52,11 @@ Result<SessionResult> SessionRunner::run(const std::function<void(const SessionP
     trial.index = static_cast<int>(trials_.size());
     trial.presented = display_.present(*asked);
     trial.response = observer_.respond(trial.presented, trial.index);
+    if (observer_.quit_requested()) {
+      // Everything answered so far is in the log; the session stays open.
+      result.stop_reason = "quit";
+      break;
+    }
     trial.session_time_s = observer_.session_time_s();
     // Durable before anything else happens (architecture.md).
     if (log_) CATRA_TRY(log_->append(trial, planner_ms));
@@ -60,7 +65,7 @@ Result<SessionResult> SessionRunner::run(const std::function<void(const SessionP
     planner_ms_.push_back(planner_ms);
     if (on_progress) on_progress(SessionProgress{static_cast<int>(trials_.size()), trial.session_time_s});
   }
-  if (log_) CATRA_TRY(log_->mark_finished(result.stop_reason));
+  if (log_ && result.stop_reason != "quit") CATRA_TRY(log_->mark_finished(result.stop_reason));
   result.maps = finish_maps(strategy_.maps());
   result.replayed = replayed_;
   return result;

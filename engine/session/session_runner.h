@@ -24,7 +24,7 @@ struct SessionProgress {
 
 struct SessionResult {
   MapSet maps;
-  std::string stop_reason;  // "finished" | "max-responses"
+  std::string stop_reason;  // "finished" | "max-responses" | "max-minutes" | "quit" (the person stopped; resumable)
   int replayed = 0;         // trials taken from the log on resume
 };
 
