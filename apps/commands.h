@@ -17,6 +17,7 @@ CommandRun add_truth_command(CLI::App& app);
 CommandRun add_score_command(CLI::App& app);
 CommandRun add_study_command(CLI::App& app);
 CommandRun add_quest_command(CLI::App& app);
+CommandRun add_calibrate_command(CLI::App& app);
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;

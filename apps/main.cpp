@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add(catra::add_score_command);
   add(catra::add_study_command);
   add(catra::add_quest_command);
+  add(catra::add_calibrate_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,7 @@
 # Every dependency comes from Debian 12's packages (scripts/install-deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)  # display/calibration.cpp only (slow to compile: kept out of headers)
 find_package(glm REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)

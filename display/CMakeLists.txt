@@ -12,6 +12,8 @@ catra_library(catra_display display
           through_display_observer.cpp
           window_display.cpp
           human_observer.cpp
+          photometer_readings.cpp
+          calibration.cpp
           presenter_checks.cpp
           gl_renderer.cpp
           egl_context.cpp
@@ -20,4 +22,4 @@ catra_library(catra_display display
           glfw_keys.cpp
           window_presenter.cpp
   DEPS catra_engine_core catra_engine_optics
-  PRIVATE_DEPS OpenImageIO::OpenImageIO glfw OpenGL::OpenGL OpenGL::EGL)
+  PRIVATE_DEPS Ceres::ceres OpenImageIO::OpenImageIO glfw OpenGL::OpenGL OpenGL::EGL)

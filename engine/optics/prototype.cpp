@@ -1,6 +1,7 @@
 #include "engine/optics/prototype.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -69,6 +70,45 @@ Prototype phone() {
 }
 
 const char* near_layer_name(NearLayer n) { return n == NearLayer::kLcd ? "lcd" : "pinhole_mask"; }
+
+// The `transfer_curve` key's [code, luminance_rel] pairs as knots, checked
+// against the rules of Prototype::transfer_curve so that TransferCurve can
+// interpolate and invert it without further checks.
+Result<std::vector<TransferKnot>> transfer_knots(const ConfigTable& t, const std::vector<std::array<double, 2>>& pairs,
+                                                 int max_code) {
+  const std::string key = "transfer_curve";
+  if (pairs.size() < 2) return t.error(key, "must have at least 2 [code, luminance_rel] knots (code 0 and code " +
+                                                std::to_string(max_code) + ")");
+  std::vector<TransferKnot> knots;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto [code, luminance] = pairs[i];
+    const std::string at = "knot " + std::to_string(i) + " [" + format_number(code) + ", " + format_number(luminance) + "]";
+    if (code != std::floor(code) || code < 0.0 || code > max_code) {
+      return t.error(key, at + ": the code must be a whole number in 0 .. " + std::to_string(max_code) +
+                              " (2^bit_depth - 1)");
+    }
+    if (!(luminance > 0.0 && luminance <= 1.0)) {
+      return t.error(key, at + ": the luminance relative to full white must be in (0, 1]");
+    }
+    if (!knots.empty() && !(code > knots.back().code)) {
+      return t.error(key, at + ": codes must be strictly increasing");
+    }
+    if (!knots.empty() && !(luminance > knots.back().luminance_rel)) {
+      return t.error(key, at + ": luminances must be strictly increasing with the code");
+    }
+    knots.push_back({static_cast<int>(code), luminance});
+  }
+  if (knots.front().code != 0) return t.error(key, "the first knot must be at code 0 (got " + std::to_string(knots.front().code) + ")");
+  if (knots.back().code != max_code) {
+    return t.error(key, "the last knot must be at code " + std::to_string(max_code) + " (2^bit_depth - 1; got " +
+                            std::to_string(knots.back().code) + ")");
+  }
+  if (knots.back().luminance_rel != 1.0) {
+    return t.error(key, "the last knot's luminance must be 1 (full white, the unit of luminance_rel; got " +
+                            format_number(knots.back().luminance_rel) + ")");
+  }
+  return knots;
+}
 
 }  // namespace
 
@@ -140,6 +180,27 @@ Result<Prototype> parse_prototype_toml(const std::string& text, const std::strin
   CATRA_TRY(gamma);
   p.gamma = gamma.value().value_or(2.2);
   if (!(p.gamma > 0.0)) return t.error("gamma", "must be > 0");
+
+  auto knots = t.points("transfer_curve");
+  CATRA_TRY(knots);
+  if (knots.value()) {
+    if (gamma.value()) {
+      return t.error("gamma", "cannot be given with `transfer_curve` (a prototype has one transfer curve; "
+                              "the table replaces the gamma curve)");
+    }
+    auto curve = transfer_knots(t, *knots.value(), (1 << p.bit_depth) - 1);
+    CATRA_TRY(curve);
+    p.transfer_curve = std::move(curve.value());
+    // Code 0 of the table is the black level, which other parts read as
+    // 1 / contrast_ratio: the two must agree (to a hand-edited file's
+    // rounding), or the prototype would have two black levels.
+    const double black = p.transfer_curve.front().luminance_rel;
+    if (!(std::abs(p.contrast_ratio * black - 1.0) <= 1e-6)) {
+      return t.error("contrast_ratio", "must be 1 / the luminance of code 0 in `transfer_curve` (" +
+                                           format_number(1.0 / black) + "; got " + format_number(p.contrast_ratio) +
+                                           ")");
+    }
+  }
 
   auto relief = t.number("eye_relief_mm");
   CATRA_TRY(relief);
@@ -236,7 +297,13 @@ std::string prototype_to_toml(const Prototype& p) {
   t.insert("contrast_ratio", p.contrast_ratio);
   t.insert("max_luminance_cd_m2", p.max_luminance_cd_m2);
   t.insert("bit_depth", p.bit_depth);
-  t.insert("gamma", p.gamma);
+  if (p.transfer_curve.empty()) {
+    t.insert("gamma", p.gamma);
+  } else {
+    toml::array knots;
+    for (const TransferKnot& k : p.transfer_curve) knots.push_back(toml::array{k.code, k.luminance_rel});
+    t.insert("transfer_curve", knots);
+  }
   t.insert("eye_relief_mm", p.eye_relief_mm);
   if (p.beam_radius_mm_override) t.insert("beam_radius_mm", *p.beam_radius_mm_override);
   t.insert("far_layer_px", toml::array{p.far_width_px, p.far_height_px});

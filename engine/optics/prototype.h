@@ -15,6 +15,14 @@ namespace catra {
 
 enum class NearLayer { kLcd, kPinholeMask };
 
+// One knot of a measured transfer curve: a code value and its luminance
+// relative to full white (the last knot's, which is 1).
+struct TransferKnot {
+  int code = 0;
+  double luminance_rel = 0.0;
+  friend bool operator==(const TransferKnot&, const TransferKnot&) = default;
+};
+
 struct Prototype {
   std::string name;
   std::string far_layer;             // free-text description of the far layer
@@ -27,6 +35,12 @@ struct Prototype {
   double max_luminance_cd_m2 = 0.0;
   int bit_depth = 8;
   double gamma = 2.2;                // transfer curve exponent (prototypes.md "Luminance")
+  // A measured transfer curve (`catra calibrate --model monotone`), used
+  // instead of `gamma` when not empty: knots strictly increasing in code and
+  // in luminance, from code 0 (luminance 1 / contrast_ratio) to the top code
+  // (luminance 1), linear in between. File key `transfer_curve`, exclusive
+  // with `gamma`.
+  std::vector<TransferKnot> transfer_curve;
   double eye_relief_mm = 0.0;        // t of Eq. 2: lens-to-eye distance (not in the paper's
                                      // table; 0 puts the lens at the eye as Figure 3 draws it)
   std::vector<Task> tests;           // what it can run

@@ -1,8 +1,12 @@
 // A display layer's transfer curve: code value to relative linear luminance
-// (prototypes.md, "Luminance"): gamma between the black level 1/contrast_ratio
-// and 1, with 2^bit_depth codes. The shown luminance is always one of these
-// levels; `nearest_level` says which.
+// (prototypes.md, "Luminance"), with 2^bit_depth codes. By default gamma
+// between the black level 1/contrast_ratio and 1; a prototype with a measured
+// `transfer_curve` (Prototype::transfer_curve, from `catra calibrate`) uses
+// that table instead, linear between its knots. The shown luminance is always
+// one of these levels; `nearest_level` says which.
 #pragma once
+
+#include <vector>
 
 #include "engine/optics/prototype.h"
 
@@ -23,6 +27,10 @@ class TransferCurve {
   int max_code_;
   double black_;
   double gamma_;
+  // A measured curve's level for every code (empty for the gamma curve): at
+  // most 65536 doubles, so that nearest_code is a binary search over the very
+  // values luminance_rel returns and stays exact.
+  std::vector<double> table_levels_rel_;
 };
 
 }  // namespace catra
