@@ -12,6 +12,10 @@
 
 #include "apps/commands.h"
 #include "display/direct_display.h"
+#include "display/human_observer.h"
+#include "display/offscreen_display.h"
+#include "display/through_display_observer.h"
+#include "display/window_display.h"
 #include "engine/core/version.h"
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
@@ -46,6 +50,10 @@ struct ScreenArgs {
   int scan_points = 0;
   double scan_dwell_s = 0.5;
   int pace_ms = 0;
+  int far_monitor = 0;
+  int near_monitor = 1;
+  bool windowed = false;
+  double slice_ms = 250.0;
   bool force = false;
   bool quiet = false;
 };
@@ -56,7 +64,7 @@ int bad_input(const std::string& message) {
 }
 
 void print_summary(const MapSet& m, const std::string& dir, const std::vector<std::string>& images,
-                   const std::string& stop_reason) {
+                   const std::string& stop_reason, bool person) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(2);
   o << "catra screen: eye " << m.eye << ", prototype " << m.prototype << ", strategy " << m.strategy << ", seed "
@@ -85,7 +93,7 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
     if (k > 0) parts += (parts.empty() ? "" : ", ") + std::string(task_name(t)) + " " + std::to_string(k);
   }
   o << "  responses          " << total << " (" << parts << ")\n";
-  o << "  simulated time     " << std::setprecision(1) << m.duration_s / 60.0 << " min";
+  o << (person ? "  session time       " : "  simulated time     ") << std::setprecision(1) << m.duration_s / 60.0 << " min";
   if (m.realignments > 0) o << ", " << m.realignments << " realignments";
   o << "\n";
   for (const std::string& w : m.summary.warnings) o << "  warning: " << w << "\n";
@@ -96,19 +104,14 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
 }
 
 int run_screen(const ScreenArgs& a) {
-  if (a.observer != "simulated") {
-    if (a.observer == "simulated-through-display" || a.observer == "human") {
-      return bad_input("--observer " + a.observer + ": needs the display layer of issue 6, not built yet; use --observer simulated");
-    }
+  if (a.observer != "simulated" && a.observer != "simulated-through-display" && a.observer != "human") {
     return bad_input("--observer: must be simulated, simulated-through-display or human (got \"" + a.observer + "\")");
   }
-  if (a.display != "none") {
-    if (a.display == "offscreen" || a.display == "window") {
-      return bad_input("--display " + a.display + ": the presenters of issue 6 are not built yet; use --display none");
-    }
+  if (a.display != "none" && a.display != "offscreen" && a.display != "window") {
     return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
   }
-
+  if (!(a.slice_ms > 0.0)) return bad_input("--slice-ms: must be > 0");
+  std::string observer_kind = a.observer;
   std::string dir;
   Prototype proto;
   Eye eye;
@@ -135,7 +138,11 @@ int run_screen(const ScreenArgs& a) {
     auto t = log->trials();
     if (!t.ok()) return bad_input(t.error().message);
     logged = t.value();
+    observer_kind = r.observer;
   } else {
+    if (a.observer == "human" && !a.eye.empty()) {
+      return bad_input("--eye: a person's session has no eye file (it describes a simulated person)");
+    }
     auto p = load_prototype(a.prototype);
     if (!p.ok()) return bad_input(p.error().message);
     proto = p.value();
@@ -170,6 +177,7 @@ int run_screen(const ScreenArgs& a) {
     // Refuse an unknown strategy before anything is written.
     if (auto s = make_strategy(proto, options); !s.ok()) return bad_input(s.error().message);
 
+    if (a.observer == "human") eye.name = "person";
     dir = a.out.empty() ? "catra-out/" + eye.name + "-" + proto.name + "-" + options.strategy + "-seed" +
                               std::to_string(options.seed)
                         : a.out;
@@ -204,13 +212,61 @@ int run_screen(const ScreenArgs& a) {
 
   auto strategy = make_strategy(proto, options);
   if (!strategy.ok()) return bad_input(strategy.error().message);
-  DirectDisplay display(proto);
-  StandardObserver observer(eye, proto, options.seed);
-  SessionRunner runner(*strategy.value(), display, observer, log.get(), options);
+
+  // The display: what a person's or a through-display session needs unless
+  // told otherwise (a resumed session keeps its observer; its display may be
+  // chosen again).
+  std::string display_kind = a.display;
+  if (display_kind == "none" && observer_kind == "human") display_kind = "window";
+  if (display_kind == "none" && observer_kind == "simulated-through-display") display_kind = "offscreen";
+  if (observer_kind == "human" && display_kind != "window") {
+    return bad_input("--observer human: a person needs --display window (got --display " + display_kind + ")");
+  }
+  if (observer_kind == "simulated-through-display" && display_kind != "offscreen") {
+    return bad_input("--observer simulated-through-display: reads the captured frames of --display offscreen (got --display " +
+                     display_kind + ")");
+  }
+  if (observer_kind == "human") eye.name = "person";
+  LayoutOptions layout_options;
+  layout_options.slice_s = a.slice_ms / 1000.0;
+  StimulusLayout layout(proto, layout_options);
+  std::unique_ptr<Display> display;
+  OffscreenDisplay* offscreen = nullptr;
+  WindowDisplay* window = nullptr;
+  if (display_kind == "none") {
+    display = std::make_unique<DirectDisplay>(proto, layout_options);
+  } else if (display_kind == "offscreen") {
+    auto presenter = OffscreenPresenter::create(proto);
+    if (!presenter.ok()) return bad_input("--display offscreen: " + presenter.error().message);
+    auto d = std::make_unique<OffscreenDisplay>(layout, std::move(presenter).value());
+    offscreen = d.get();
+    display = std::move(d);
+  } else {
+    WindowOptions wo;
+    wo.far_monitor = a.far_monitor;
+    wo.near_monitor = a.near_monitor;
+    wo.windowed = a.windowed;
+    auto presenter = WindowPresenter::open(proto, wo);
+    if (!presenter.ok()) return bad_input("--display window: " + presenter.error().message);
+    auto d = std::make_unique<WindowDisplay>(layout, std::move(presenter).value(), observer_kind == "human");
+    window = d.get();
+    display = std::move(d);
+  }
+  StandardObserver simulated(eye, proto, options.seed);
+  std::unique_ptr<Observer> wrapper;
+  Observer* observer = &simulated;
+  if (observer_kind == "simulated-through-display") {
+    wrapper = std::make_unique<ThroughDisplayObserver>(simulated, *offscreen);
+    observer = wrapper.get();
+  } else if (observer_kind == "human") {
+    wrapper = std::make_unique<HumanObserver>(*window, std::cout);
+    observer = wrapper.get();
+  }
+  SessionRunner runner(*strategy.value(), *display, *observer, log.get(), options);
   if (Status s = runner.replay(logged); !s.ok()) return bad_input("--resume: " + s.error().message);
 
   // Progress on a terminal only: quiet when piped or in CI.
-  const bool show_progress = !a.quiet && ::isatty(STDERR_FILENO);
+  const bool show_progress = !a.quiet && observer_kind != "human" && ::isatty(STDERR_FILENO);
   auto progress = [&](const SessionProgress& p) {
     if (show_progress && p.responses % 25 == 0) {
       std::fprintf(stderr, "\r  %d responses, %.1f simulated min ", p.responses, p.session_time_s / 60.0);
@@ -239,7 +295,15 @@ int run_screen(const ScreenArgs& a) {
     if (result.value().replayed > 0) {
       std::cout << "resumed after " << result.value().replayed << " logged responses\n";
     }
-    print_summary(maps, dir, images, result.value().stop_reason);
+    print_summary(maps, dir, images, result.value().stop_reason, observer_kind == "human");
+    if (result.value().stop_reason == "quit") {
+      std::cout << "the session is open: continue it with\n  catra screen --resume " << dir << "\n";
+    }
+  }
+  if (auto* through = dynamic_cast<ThroughDisplayObserver*>(wrapper.get()); through && through->mismatches() > 0) {
+    std::cerr << "catra screen: the captured frames showed something other than the display reported in "
+              << through->mismatches() << " trials\n";
+    return kExitFailure;
   }
   return kExitOk;
 }
@@ -250,13 +314,16 @@ CommandRun add_screen_command(CLI::App& app) {
   auto a = std::make_shared<ScreenArgs>();
   CLI::App* cmd = app.add_subcommand("screen", "Run one screening session (simulated person by default) and write its "
                                                "maps, map images and session log");
-  cmd->add_option("--observer", a->observer, "simulated | simulated-through-display | human")->capture_default_str();
+  cmd->add_option("--observer", a->observer,
+                  "simulated (the eye file's person, direct) | simulated-through-display (the same person sees only "
+                  "the frames captured offscreen) | human (a person at the keypad, --display window)")
+      ->capture_default_str();
   cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
   cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
   cmd->add_option("--strategy", a->strategy, "bayes (one posterior over the lens, each question chosen by global look-ahead) | paper (the paper's hierarchical method, by adjustment) | quest (the same hierarchy, every measurement QUEST+)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder (default: catra-out/EYE-PROTOTYPE-STRATEGY-seedN)");
-  cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log");
+  cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log (the display options --display, --far-monitor, --near-monitor, --windowed, --slice-ms may be given again)");
   cmd->add_option("--max-responses", a->max_responses, "Stop after this many responses");
   cmd->add_option("--max-minutes", a->max_minutes, "Stop once the session has taken this many (simulated) minutes");
   cmd->add_flag("--screen", a->screen, "Stop as soon as cataract_present is decided (bayes: either way at 95%)");
@@ -268,7 +335,15 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
-  cmd->add_option("--display", a->display, "none | offscreen | window")->capture_default_str();
+  cmd->add_option("--display", a->display,
+                  "none (direct) | offscreen (frames drawn by OpenGL without a window, EGL) | window (full-screen GLFW "
+                  "windows, one per layer; default for --observer human)")
+      ->capture_default_str();
+  cmd->add_option("--far-monitor", a->far_monitor, "window: monitor index of the far layer")->capture_default_str();
+  cmd->add_option("--near-monitor", a->near_monitor, "window: monitor index of the near layer (dual_lcd)")->capture_default_str();
+  cmd->add_flag("--windowed", a->windowed, "window: plain windows instead of full screen (checking a build on one monitor)");
+  cmd->add_option("--slice-ms", a->slice_ms, "Each slice of an alternating stimulus (test, reference, dark gap), ms")
+      ->capture_default_str();
   cmd->add_option("--scan-points", a->scan_points, "paper: scan an even subset of about N cells and interpolate (0: every cell)")->capture_default_str();
   cmd->add_option("--scan-dwell", a->scan_dwell_s, "Seconds an automatic scan position stays up")->capture_default_str();
   cmd->add_option("--pace-ms", a->pace_ms, "Wait this many ms before each stimulus (pacing)")->capture_default_str();
@@ -279,7 +354,7 @@ CommandRun add_screen_command(CLI::App& app) {
   CLI::Option* resume = cmd->get_option("--resume");
   for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
                            "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
-                           "--display", "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference"}) {
+                           "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference"}) {
     resume->excludes(cmd->get_option(name));
   }
   return [a]() { return run_screen(*a); };
