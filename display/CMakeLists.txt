@@ -12,6 +12,8 @@ catra_library(catra_display display
           through_display_observer.cpp
           window_display.cpp
           human_observer.cpp
+          frame_images.cpp
+          stimulus_report.cpp
           photometer_readings.cpp
           calibration.cpp
           presenter_checks.cpp
