@@ -3,7 +3,9 @@
 // criterion against a brute-force reference, the conformance checks every
 // acquisition passes (order independence, zero gain for a certain outcome),
 // the psi-marginal choice, estimates, and input errors.
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include <gtest/gtest.h>
@@ -532,6 +534,36 @@ TEST(GridPosterior, UpdateIndexMatchesUpdateByValue) {
   b.update_index(22, 1);
   EXPECT_EQ(a.posterior(), b.posterior());
   EXPECT_EQ(a.next().index, b.next().index);
+}
+
+}  // namespace
+}  // namespace catra
+
+namespace catra {
+namespace {
+
+// A posterior that keeps its function learns from a stimulus off its grid
+// exactly as one whose grid holds that stimulus.
+TEST(GridPosterior, OffGridUpdateEqualsTheUpdateOfAGridThatHoldsTheStimulus) {
+  std::shared_ptr<const PsychometricFunction> f = fn("weibull_db");
+  GridSpec coarse = threshold_spec();
+  GridSpec holding = threshold_spec();
+  holding.stimuli[0].values.push_back(-17.5);
+  std::sort(holding.stimuli[0].values.begin(), holding.stimuli[0].values.end());
+  auto a = GridPosterior::create(f, coarse);
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  GridPosterior off = std::move(a).value();
+  GridPosterior on = make_posterior(*f, holding);
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(off.update({-17.5}, k % 2).ok());
+    ASSERT_TRUE(on.update({-17.5}, k % 2).ok());
+  }
+  ASSERT_EQ(off.posterior().size(), on.posterior().size());
+  for (std::size_t n = 0; n < off.posterior().size(); ++n) EXPECT_DOUBLE_EQ(off.posterior()[n], on.posterior()[n]);
+  EXPECT_EQ(off.responses(), 5);
+  // It is still never a candidate: next() chooses from the grid.
+  const std::vector<double>& grid = coarse.stimuli[0].values;
+  EXPECT_NE(std::find(grid.begin(), grid.end(), off.next().stimulus[0]), grid.end());
 }
 
 }  // namespace
