@@ -46,7 +46,7 @@ struct ScreenArgs {
   bool screen = false;
   std::string maps;
   double criterion = 0.2;
-  std::string display = "none";
+  std::string display;  // empty: the observer's own (none, offscreen for through-display, window for a person)
   int scan_points = 0;
   double scan_dwell_s = 0.5;
   int pace_ms = 0;
@@ -107,7 +107,7 @@ int run_screen(const ScreenArgs& a) {
   if (a.observer != "simulated" && a.observer != "simulated-through-display" && a.observer != "human") {
     return bad_input("--observer: must be simulated, simulated-through-display or human (got \"" + a.observer + "\")");
   }
-  if (a.display != "none" && a.display != "offscreen" && a.display != "window") {
+  if (!a.display.empty() && a.display != "none" && a.display != "offscreen" && a.display != "window") {
     return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
   }
   if (!(a.slice_ms > 0.0)) return bad_input("--slice-ms: must be > 0");
@@ -217,8 +217,9 @@ int run_screen(const ScreenArgs& a) {
   // told otherwise (a resumed session keeps its observer; its display may be
   // chosen again).
   std::string display_kind = a.display;
-  if (display_kind == "none" && observer_kind == "human") display_kind = "window";
-  if (display_kind == "none" && observer_kind == "simulated-through-display") display_kind = "offscreen";
+  if (display_kind.empty()) {
+    display_kind = observer_kind == "human" ? "window" : observer_kind == "simulated-through-display" ? "offscreen" : "none";
+  }
   if (observer_kind == "human" && display_kind != "window") {
     return bad_input("--observer human: a person needs --display window (got --display " + display_kind + ")");
   }
@@ -337,8 +338,7 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--display", a->display,
                   "none (direct) | offscreen (frames drawn by OpenGL without a window, EGL) | window (full-screen GLFW "
-                  "windows, one per layer; default for --observer human)")
-      ->capture_default_str();
+                  "windows, one per layer). Default: none; offscreen for simulated-through-display; window for human");
   cmd->add_option("--far-monitor", a->far_monitor, "window: monitor index of the far layer")->capture_default_str();
   cmd->add_option("--near-monitor", a->near_monitor, "window: monitor index of the near layer (dual_lcd)")->capture_default_str();
   cmd->add_flag("--windowed", a->windowed, "window: plain windows instead of full screen (checking a build on one monitor)");

@@ -37,7 +37,8 @@ bool HumanObserver::wait_on_text(const std::vector<std::string>& lines) {
       return false;
     }
     const Key k = ev.value().key;
-    if (k == Key::kEnter || k == Key::kSpace) return true;
+    // P both pauses and resumes (key_map.h), so it also leaves a text screen.
+    if (k == Key::kEnter || k == Key::kSpace || k == Key::kPause) return true;
     if (k == Key::kQuit && confirm_quit()) return false;
   }
 }

@@ -14,5 +14,7 @@ if [ -n "${DISPLAY:-}" ]; then
   "${ctest_command[@]}"
 else
   # -a picks a free display number, so that runs side by side do not clash.
-  xvfb-run -a -s "-screen 0 1920x1200x24" "${ctest_command[@]}"
+  # -noreset: Xvfb otherwise resets when its last client disconnects, and a
+  # test process that opens windows in that moment cannot connect.
+  xvfb-run -a -s "-screen 0 1920x1200x24 -noreset" "${ctest_command[@]}"
 fi

@@ -8,6 +8,7 @@
 // here even where the GL would draw it faithfully.
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -29,7 +30,16 @@ double share_differing(const LayerImage& a, const LayerImage& b, int tolerance) 
   return static_cast<double>(bad) / static_cast<double>(a.codes.size());
 }
 
-void check_prototype(const char* name) {
+struct Case {
+  const char* prototype;
+  Task task;
+};
+
+class ReferenceFrames : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ReferenceFrames, WindowShowsTheReferenceImages) {
+  const char* name = GetParam().prototype;
+  const Task task = GetParam().task;
   const Prototype p = *builtin_prototype(name);
   const StimulusLayout layout(p);
   WindowOptions options;
@@ -37,41 +47,50 @@ void check_prototype(const char* name) {
   auto opened = WindowPresenter::open(p, options);
   ASSERT_TRUE(opened.ok()) << opened.error().message;
   WindowPresenter& window = *opened.value();
-  for (Task task : p.tests) {
-    const FrameSet frames = layout.frames(example_stimulus(p, task));
-    for (std::size_t k = 0; k < frames.slices.size(); ++k) {
-      const std::string stem = std::string(name) + "-" + task_name(task) + "-slice" + std::to_string(k + 1);
-      SCOPED_TRACE(stem);
-      auto far = read_layer_png(golden(stem + "-far.png"));
-      ASSERT_TRUE(far.ok()) << far.error().message;
-      EXPECT_EQ(frames.slices[k].far, far.value()) << "the far layer's layout changed";
+  const FrameSet frames = layout.frames(example_stimulus(p, task));
+  for (std::size_t k = 0; k < frames.slices.size(); ++k) {
+    const std::string stem = std::string(name) + "-" + task_name(task) + "-slice" + std::to_string(k + 1);
+    SCOPED_TRACE(stem);
+    auto far = read_layer_png(golden(stem + "-far.png"));
+    ASSERT_TRUE(far.ok()) << far.error().message;
+    EXPECT_EQ(frames.slices[k].far, far.value()) << "the far layer's layout changed";
 
-      // Put this slice alone on the screens for a moment and read it back.
-      FrameSet one = frames;
-      one.slices = {frames.slices[k]};
-      one.hold_s = 0.0;
-      auto shown = window.show(one, 0.02);
-      ASSERT_TRUE(shown.ok()) << shown.error().message;
-      auto back = window.read_back();
-      ASSERT_TRUE(back.ok()) << back.error().message;
-      EXPECT_EQ(back->far, far.value()) << "dot positions and codes on screen";
+    // Put this slice alone on the screens for a moment and read it back.
+    FrameSet one = frames;
+    one.slices = {frames.slices[k]};
+    one.hold_s = 0.0;
+    auto shown = window.show(one, 0.02);
+    ASSERT_TRUE(shown.ok()) << shown.error().message;
+    auto back = window.read_back();
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(back->far, far.value()) << "dot positions and codes on screen";
 
-      if (layout.has_near_layer()) {
-        auto near = read_layer_png(golden(stem + "-near.png"));
-        ASSERT_TRUE(near.ok()) << near.error().message;
-        ASSERT_TRUE(back->near.has_value());
-        EXPECT_LE(share_differing(*back->near, near.value(), 2), 1e-4) << "the near layer's pattern on screen";
-        EXPECT_LE(share_differing(*frames.slices[k].near, near.value(), 2), 1e-4) << "the near layer's layout changed";
-      } else {
-        EXPECT_FALSE(back->near.has_value());
-      }
+    if (layout.has_near_layer()) {
+      auto near = read_layer_png(golden(stem + "-near.png"));
+      ASSERT_TRUE(near.ok()) << near.error().message;
+      ASSERT_TRUE(back->near.has_value());
+      EXPECT_LE(share_differing(*back->near, near.value(), 2), 1e-4) << "the near layer's pattern on screen";
+      EXPECT_LE(share_differing(*frames.slices[k].near, near.value(), 2), 1e-4) << "the near layer's layout changed";
+    } else {
+      EXPECT_FALSE(back->near.has_value());
     }
   }
 }
 
-TEST(ReferenceFrames, PhoneInAWindowMatchesTheReferenceImages) { check_prototype("phone"); }
-TEST(ReferenceFrames, DlpMaskInAWindowMatchesTheReferenceImages) { check_prototype("dlp_mask"); }
-TEST(ReferenceFrames, DualLcdInAWindowMatchesTheReferenceImages) { check_prototype("dual_lcd"); }
+// One case per stimulus kind per prototype (what each prototype runs).
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (const char* name : {"phone", "dlp_mask", "dual_lcd"}) {
+    const Prototype p = *builtin_prototype(name);
+    for (Task t : p.tests) out.push_back({name, t});
+  }
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(EachKindOnEachPrototype, ReferenceFrames, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.prototype) + "_" + task_name(info.param.task);
+                         });
 
 }  // namespace
 }  // namespace catra
