@@ -38,3 +38,8 @@ add_executable(catra_bayes_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bayes_bench.c
 target_link_libraries(catra_bayes_bench PRIVATE catra_engine_procedures catra_observers catra_display benchmark::benchmark)
 target_compile_definitions(catra_bayes_bench PRIVATE CATRA_EYES_DIR="${CMAKE_SOURCE_DIR}/tests/golden/eyes")
 target_compile_options(catra_bayes_bench PRIVATE ${CATRA_WARNINGS})
+
+# The display layer per stimulus: shown (direct mode), frames, decode, offscreen GL.
+add_executable(catra_display_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/display_bench.cpp)
+target_link_libraries(catra_display_bench PRIVATE catra_display benchmark::benchmark)
+target_compile_options(catra_display_bench PRIVATE ${CATRA_WARNINGS})
