@@ -25,7 +25,7 @@ struct DisplayArgs {
   int dot_radius_px = -1;
   double luminance = -1.0, reference_luminance = -1.0, ring_radius_mm = -1.0, contrast = -1.0;
   int orientation = -1, orientations = -1;
-  double beta = -1.0, sigma_deg = -1.0, dwell_s = -1.0, slice_ms = 250.0;
+  double beta = -1.0, sigma_deg = -1.0, dwell_s = -1.0, slice_ms = 250.0, seconds = 0.0;
   std::string out;
   bool window = false, windowed = false, direct = false, quiet = false;
   int far_monitor = 0, near_monitor = 1;
@@ -61,6 +61,7 @@ int run_display(const DisplayArgs& a) {
   }
   if (a.out.empty() && !a.window) return bad_input("nothing to do: give --out DIR (write PNGs) and/or --window (show them)");
   if (!(a.slice_ms > 0.0)) return bad_input("--slice-ms: must be > 0");
+  if (!(a.seconds >= 0.0)) return bad_input("--seconds: must be >= 0");
   auto in01 = [&](double v, const char* name) -> Status {
     if (v != -1.0 && !(v >= 0.0 && v <= 1.0)) return Error{std::string(name) + ": must be in [0, 1]"};
     return {};
@@ -149,10 +150,14 @@ int run_display(const DisplayArgs& a) {
       }
     }
     if (window) {
-      if (!a.quiet) std::cout << "  showing; any key goes on (Esc quits)\n" << std::flush;
+      if (!a.quiet) {
+        std::cout << "  showing" << (a.seconds > 0 ? " for " + std::to_string(a.seconds) + " s" : std::string()) +
+                         "; any key goes on (Esc quits)\n"
+                  << std::flush;
+      }
       FrameSet shown = frames;
       shown.hold_s = 0.0;
-      auto key = window->show(shown);
+      auto key = window->show(shown, a.seconds);
       if (!key.ok()) {
         std::cerr << "catra display: " << key.error().message << "\n";
         return kExitFailure;
@@ -188,6 +193,7 @@ CommandRun add_display_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Write DIR/PROTOTYPE-KIND-sliceK-{far,near}.png and a contact sheet into this folder");
   cmd->add_flag("--window", a->window, "Show the frames in the prototype's windows (full screen; a key goes on)");
   cmd->add_flag("--windowed", a->windowed, "--window: plain windows instead of full screen");
+  cmd->add_option("--seconds", a->seconds, "--window: show each stimulus this long (0: until a key)")->capture_default_str();
   cmd->add_option("--far-monitor", a->far_monitor, "--window: monitor of the far layer")->capture_default_str();
   cmd->add_option("--near-monitor", a->near_monitor, "--window: monitor of the near layer (dual_lcd)")->capture_default_str();
   cmd->add_flag("--direct", a->direct, "--out: write the frames as laid out, without drawing them through OpenGL");
