@@ -14,7 +14,7 @@ packages=(
   # The presenters (display/): GL and EGL headers (libglvnd), Mesa's software
   # drivers for them, and an X server for the window tests (scripts/test.sh).
   libgl-dev libegl-dev libopengl-dev libgl1-mesa-dri libglx-mesa0 libegl-mesa0
-  xvfb xauth
+  xvfb xauth xdotool
   gnuplot-nox fonts-dejavu-core python3
 )
 
