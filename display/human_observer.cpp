@@ -86,6 +86,8 @@ Response HumanObserver::respond(const Presented& presented, int trial_index) {
     }
     last_task_ = s.task;
   }
+  // The operator's running count (flushed before the stimulus goes up).
+  terminal_ << "  answer " << trial_index + 1 << ": " << task_name(s.task) << "\n" << std::flush;
   if (s.task == Task::kScan && beep_) {
     std::fputc('\a', stderr);
     std::fflush(stderr);
@@ -139,7 +141,6 @@ Response HumanObserver::respond(const Presented& presented, int trial_index) {
   // time from the frames going up to the key, pauses left out.
   r.response_time_s = passed ? s.dwell_s : answer_s;
   session_time_s_ += r.response_time_s;
-  (void)trial_index;
   return r;
 }
 

@@ -22,13 +22,21 @@ namespace {
 int drive(const std::string& args, const std::vector<std::string>& keys, const std::string& out) {
   std::string typed;
   // A key pressed before the next screen is up is discarded (so that an
-  // early press never answers the next stimulus): "wait" gives a text screen,
-  // which loads its font the first time, a second to come up.
-  for (const std::string& k : keys) typed += k == "wait" ? "sleep 1.2; " : "xdotool key --window \"$w\" " + k + "; sleep 0.4; ";
+  // early press never answers the next stimulus). "until:TEXT" waits (up to
+  // 30 s) for TEXT in the output, which the person's observer prints and
+  // flushes just before it puts a screen up (instructions, "answer N: TASK"
+  // before each stimulus, "quit?"), then half a second more.
+  for (const std::string& k : keys) {
+    if (k.rfind("until:", 0) == 0) {
+      typed += "for i in $(seq 1 600); do grep -q '" + k.substr(6) + "' " + out + " && break; sleep 0.05; done; sleep 0.5; ";
+    } else {
+      typed += "xdotool key --window \"$w\" " + k + "; sleep 0.4; ";
+    }
+  }
   const std::string script =
       std::string(CATRA_BINARY) + " " + args + " > " + out + " 2>&1 & pid=$!; " +
       "w=; for i in $(seq 1 200); do w=$(xdotool search --all --pid $pid --name 'far layer' 2>/dev/null | head -1); "
-      "[ -n \"$w\" ] && break; sleep 0.05; done; [ -z \"$w\" ] && { kill $pid; exit 90; }; sleep 1.2; " +
+      "[ -n \"$w\" ] && break; sleep 0.05; done; [ -z \"$w\" ] && { kill $pid; exit 90; }; sleep 0.5; " +
       typed + "for i in $(seq 1 100); do kill -0 $pid 2>/dev/null || break; sleep 0.05; done; " +
       "kill -0 $pid 2>/dev/null && { kill $pid; exit 91; }; wait $pid";
   const int status = std::system(("timeout 60 bash -c '" + [&] {
@@ -52,10 +60,9 @@ TEST(PersonSession, KeysInTheWindowAreTheLoggedAnswersAndAQuitResumes) {
   const std::string session = dir + "/s";
   // The pupil task first: Enter on the instructions, then Y (seen) twice,
   // N (not seen) once, then Esc and Y: a safe quit after three answers.
-  // (The first key waits for the instructions screen: drive() gives every
-  // window 1.2 s to come up.)
   const int quit = drive("screen --observer human --prototype phone --strategy paper --windowed --out " + session,
-                         {"Return", "y", "y", "n", "Escape", "wait", "y"}, dir + "/first.txt");
+                         {"until:to begin", "Return", "until:answer 1:", "y", "until:answer 2:", "y", "until:answer 3:", "n",
+                          "until:answer 4:", "Escape", "until:quit?", "y"}, dir + "/first.txt");
   ASSERT_EQ(quit, 0) << test::read_text(dir + "/first.txt");
   const std::string first = test::read_text(dir + "/first.txt");
   EXPECT_NE(first.find("(stopped: quit)"), std::string::npos) << first;
@@ -71,7 +78,7 @@ TEST(PersonSession, KeysInTheWindowAreTheLoggedAnswersAndAQuitResumes) {
 
   // Resumed in new windows: no instructions again (the task goes on), two
   // more answers (Y, and 1 which also means seen), then Q and Y quit again.
-  const int resumed = drive("screen --resume " + session + " --windowed", {"y", "1", "q", "wait", "y"}, dir + "/second.txt");
+  const int resumed = drive("screen --resume " + session + " --windowed", {"until:answer 4:", "y", "until:answer 5:", "1", "until:answer 6:", "q", "until:quit?", "y"}, dir + "/second.txt");
   ASSERT_EQ(resumed, 0) << test::read_text(dir + "/second.txt");
   const std::string second = test::read_text(dir + "/second.txt");
   EXPECT_NE(second.find("resumed after 3 logged responses"), std::string::npos) << second;
