@@ -94,10 +94,14 @@ Status write_contact_sheet(const StimulusLayout& layout, const std::vector<Sheet
   const int near_zoom = near ? std::max(2, tile_px / (2 * near_half + 1)) : 1;
   const int far_tile = far_zoom * (2 * far_half + 1);
   const int near_tile = near ? near_zoom * (2 * near_half + 1) : 0;
+  // The near layer's centre again, closer: the pinhole, the C, the PSF model.
+  const int centre_half = near ? std::max(12, layout.letter_window_half_px() + 3) : 0;
+  const int centre_zoom = near ? std::max(1, 200 / (2 * centre_half + 1)) : 1;
+  const int centre_tile = near ? centre_zoom * (2 * centre_half + 1) : 0;
   std::size_t max_slices = 1;
   for (const SheetRow& r : rows) max_slices = std::max(max_slices, r.frames.slices.size());
   const int gap = 12, caption_h = 26, label_h = 18;
-  const int col_w = far_tile + (near ? near_tile + gap : 0) + gap;
+  const int col_w = far_tile + (near ? near_tile + centre_tile + 2 * gap : 0) + gap;
   const int row_h = caption_h + label_h + std::max(far_tile, near_tile) + gap;
   const int width = gap + static_cast<int>(max_slices) * col_w;
   const int height = 40 + static_cast<int>(rows.size()) * row_h;
@@ -136,7 +140,9 @@ Status write_contact_sheet(const StimulusLayout& layout, const std::vector<Sheet
   CATRA_TRY(text(gap, 28,
                  p.name + ": far layer " + std::to_string(2 * far_half + 1) + " px round the axis, x" +
                      std::to_string(far_zoom) +
-                     (near ? "; near layer " + std::to_string(2 * near_half + 1) + " px, x" + std::to_string(near_zoom) : ""),
+                     (near ? "; near layer " + std::to_string(2 * near_half + 1) + " px, x" + std::to_string(near_zoom) +
+                                 ", its centre " + std::to_string(2 * centre_half + 1) + " px, x" + std::to_string(centre_zoom)
+                           : ""),
                  16));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const int y_row = 40 + static_cast<int>(r) * row_h;
@@ -151,6 +157,8 @@ Status write_contact_sheet(const StimulusLayout& layout, const std::vector<Sheet
       if (near && slices[k].near) {
         CATRA_TRY(text(x_col + far_tile + gap, y_tile - 5, slice + "near", 13));
         paste(*slices[k].near, near_half, near_zoom, true, x_col + far_tile + gap, y_tile);
+        CATRA_TRY(text(x_col + far_tile + near_tile + 2 * gap, y_tile - 5, "centre", 13));
+        paste(*slices[k].near, centre_half, centre_zoom, true, x_col + far_tile + near_tile + 2 * gap, y_tile);
       }
     }
   }
