@@ -7,6 +7,12 @@
 # targets it links (its own and its DEPS), and an #include of any other folder
 # fails to compile.
 set(CATRA_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++'s own string concatenation
+# ("literal" + std::string&&), a known false positive (GCC bug 105329, fixed in
+# 13): a Release build would fail on correct code. Only that warning, only there.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND CATRA_WARNINGS -Wno-restrict)
+endif()
 
 function(catra_library name folder)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
