@@ -212,10 +212,7 @@ Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f)
       break;
     }
   }
-  p.lens_xy_mm = lens_from_pixel_mm(proto, o.cell);
-  p.reference_lens_xy_mm = lens_from_pixel_mm(proto, o.reference_cell);
-  p.beam_radius_mm = beam_radius_mm(proto, o.dot_radius_px);
-  p.reference_beam_radius_mm = beam_radius_mm(proto, 0);
+  layout.place_beams(p);
   return p;
 }
 

@@ -243,11 +243,15 @@ Presented StimulusLayout::shown(const Stimulus& s) const {
       break;
     }
   }
-  p.lens_xy_mm = lens_from_pixel_mm(prototype_, o.cell);
-  p.reference_lens_xy_mm = lens_from_pixel_mm(prototype_, o.reference_cell);
-  p.beam_radius_mm = beam_radius_mm(prototype_, o.dot_radius_px);
-  p.reference_beam_radius_mm = beam_radius_mm(prototype_, 0);
+  place_beams(p);
   return p;
+}
+
+void StimulusLayout::place_beams(Presented& p) const {
+  p.lens_xy_mm = lens_from_pixel_mm(prototype_, p.stimulus.cell);
+  p.reference_lens_xy_mm = lens_from_pixel_mm(prototype_, p.stimulus.reference_cell);
+  p.beam_radius_mm = beam_radius_mm(prototype_, p.stimulus.dot_radius_px);
+  p.reference_beam_radius_mm = beam_radius_mm(prototype_, 0);
 }
 
 void StimulusLayout::draw_dot(LayerImage& far, Cell cell, int radius_px, int code) const {

@@ -82,6 +82,9 @@ class StimulusLayout {
   bool has_near_layer() const { return prototype_.near_layer == NearLayer::kLcd; }
 
   Presented shown(const Stimulus& s) const;
+  // Fills a Presented's lens positions and beam radii from its stimulus's
+  // cells and dot radius (Eq. 1; the reference dot is one pixel).
+  void place_beams(Presented& p) const;
   FrameSet frames(const Stimulus& s) const;
 
   // Geometry the decoder shares.

@@ -51,6 +51,15 @@ ordered_json presented_to_json(const Presented& p) {
   return j;
 }
 
+ordered_json trial_to_json(const Trial& t) {
+  ordered_json j;
+  j["index"] = t.index;
+  j["presented"] = presented_to_json(t.presented);
+  j["response"] = response_to_json(t.response);
+  j["session_time_s"] = t.session_time_s;
+  return j;
+}
+
 ordered_json response_to_json(const Response& r) {
   return ordered_json{{"yes", r.yes},
                       {"yes2", r.yes2},

@@ -13,6 +13,8 @@ namespace catra {
 nlohmann::ordered_json stimulus_to_json(const Stimulus& s);
 nlohmann::ordered_json presented_to_json(const Presented& p);
 nlohmann::ordered_json response_to_json(const Response& r);
+// A whole trial: index, presented, response, session_time_s.
+nlohmann::ordered_json trial_to_json(const Trial& t);
 Result<Stimulus> stimulus_from_json(const nlohmann::json& j);
 Result<Presented> presented_from_json(const nlohmann::json& j);
 Result<Response> response_from_json(const nlohmann::json& j);

@@ -629,14 +629,7 @@ std::vector<std::string> logged_trials(const SessionLog& log) {
   auto trials = log.trials();
   EXPECT_TRUE(trials.ok()) << (trials.ok() ? "" : trials.error().message);
   if (!trials.ok()) return out;
-  for (const LoggedTrial& lt : trials.value()) {
-    nlohmann::ordered_json j;
-    j["index"] = lt.trial.index;
-    j["presented"] = presented_to_json(lt.trial.presented);
-    j["response"] = response_to_json(lt.trial.response);
-    j["session_time_s"] = lt.trial.session_time_s;
-    out.push_back(j.dump());
-  }
+  for (const LoggedTrial& lt : trials.value()) out.push_back(trial_to_json(lt.trial).dump());
   return out;
 }
 
