@@ -5,7 +5,6 @@
 #include <set>
 #include <string>
 
-#include "engine/optics/geometry.h"
 
 namespace catra {
 
