@@ -101,8 +101,9 @@ CommandRun add_calibrate_command(CLI::App& app) {
       ->check(CLI::Range(2, 65536))
       ->capture_default_str();
   cmd->add_option("--layer", args->layer,
-                  "The layer the readings are of (rows of the other layer are skipped); the prototype has one "
-                  "transfer curve, which the fit replaces")
+                  "The layer the readings are of (rows of the other layer are skipped): far replaces the prototype's "
+                  "gamma/transfer_curve, contrast_ratio and max_luminance_cd_m2; near (an lcd near layer, read with the "
+                  "far layer white behind it) writes its own near_contrast_ratio and near_gamma/near_transfer_curve")
       ->check(CLI::IsMember({"far", "near"}))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "The calibrated prototype file (TOML) to write")->required();
@@ -139,7 +140,7 @@ CommandRun add_calibrate_command(CLI::App& app) {
     for (const std::string& note : fit->notes) std::cout << "note: " << note << "\n";
     std::cout << fit->solver_summary << "\n";
 
-    const Prototype calibrated = calibrated_prototype(proto.value(), fit.value());
+    const Prototype calibrated = calibrated_prototype(proto.value(), fit.value(), layer);
     const std::string header = "# " + proto->name + ", " + display_layer_name(layer) + " layer calibrated by `catra calibrate --model " +
                                calibration_model_name(options.model) + "` from " + args->measurements + " (RMS residual " +
                                formatted("%.3f", fit->rms_residual_percent) + " %)\n";

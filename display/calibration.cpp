@@ -300,8 +300,20 @@ Result<CalibrationFit> fit_transfer_curve(const std::vector<PhotometerReading>& 
                                                    : fit_monotone(readings, max_code, options.max_knots);
 }
 
-Prototype calibrated_prototype(Prototype prototype, const CalibrationFit& fit) {
+Prototype calibrated_prototype(Prototype prototype, const CalibrationFit& fit, DisplayLayer layer) {
   CATRA_CHECK(fit.max_code == (1 << prototype.bit_depth) - 1, "the fit is of this prototype's codes");
+  if (layer == DisplayLayer::kNear) {
+    CATRA_CHECK(prototype.near_layer == NearLayer::kLcd, "only an lcd near layer has a transfer curve");
+    Prototype::NearCurve near;
+    near.contrast_ratio = 1.0 / fit.black_level_rel;
+    if (fit.model == CalibrationModel::kGamma) {
+      near.gamma = fit.gamma.gamma;
+    } else {
+      near.transfer_curve = fit.knots;
+    }
+    prototype.near_curve = std::move(near);
+    return prototype;
+  }
   prototype.max_luminance_cd_m2 = fit.max_luminance_cd_m2;
   prototype.contrast_ratio = 1.0 / fit.black_level_rel;
   if (fit.model == CalibrationModel::kGamma) {

@@ -89,8 +89,13 @@ Result<CalibrationFit> fit_transfer_curve(const std::vector<PhotometerReading>& 
 // `prototype` carrying the fit: for kGamma its `gamma`, `contrast_ratio`
 // (1 / b) and `max_luminance_cd_m2` (L_max), with no `transfer_curve`; for
 // kMonotone its `transfer_curve`, with `contrast_ratio` and
-// `max_luminance_cd_m2` from the curve's ends. The prototype has one transfer
-// curve for both layers, so this is the curve of whichever layer was fitted.
-Prototype calibrated_prototype(Prototype prototype, const CalibrationFit& fit);
+// `max_luminance_cd_m2` from the curve's ends (the far layer).
+// The far layer's fit goes into `gamma` (or `transfer_curve`), `contrast_ratio`
+// and `max_luminance_cd_m2`; the near layer's into the prototype's own near
+// curve (`near_contrast_ratio` with `near_gamma` or `near_transfer_curve`),
+// leaving the far layer's curve and the white luminance as they were (the near
+// layer is read with the far layer at full white behind it, so its white is
+// the stack's, not a new L_max).
+Prototype calibrated_prototype(Prototype prototype, const CalibrationFit& fit, DisplayLayer layer = DisplayLayer::kFar);
 
 }  // namespace catra

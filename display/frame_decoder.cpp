@@ -192,7 +192,7 @@ Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f)
         }
       }
       o.n_orientations = f.n_choices;
-      o.contrast = 1.0 - curve.luminance_rel(letter_code);
+      o.contrast = 1.0 - layout.near_curve().luminance_rel(letter_code);
       if (count > 0) {
         // The gap is where the letter is not: the opening points away from
         // the letter's centroid.

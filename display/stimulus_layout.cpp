@@ -35,7 +35,8 @@ std::vector<PixelOffset> dot_pixels(int radius_px) {
 }
 
 StimulusLayout::StimulusLayout(Prototype prototype, LayoutOptions options)
-    : prototype_(std::move(prototype)), options_(options), curve_(prototype_) {
+    : prototype_(std::move(prototype)), options_(options), curve_(prototype_),
+      near_curve_(TransferCurve::near_layer(prototype_)) {
   if (!has_near_layer()) return;
   near_pixel_deg_ = retina_deg_from_near_layer_mm(prototype_, prototype_.near_pixel_pitch_mm);
   // Reference ring. A ray from far-layer point u through near-layer point h
@@ -146,19 +147,19 @@ std::vector<std::pair<PixelOffset, int>> StimulusLayout::psf_pattern(double beta
   const double area = d_deg * d_deg;
   const double r_eq = d_deg / std::sqrt(M_PI);
   const double g0 = 1.0 - std::exp(-r_eq * r_eq / (2.0 * sigma * sigma));
-  const double black = curve_.black_level();
+  const double black = near_curve_.black_level();
   const double scale = (1.0 - black) / (beta * g0 + 1.0 - beta);
   const double extent = psf_extent_deg(sigma);
   const int r_px = static_cast<int>(std::ceil(extent / d_deg)) + 1;
   std::vector<std::pair<PixelOffset, int>> out;
-  out.push_back({{0, 0}, curve_.max_code()});
+  out.push_back({{0, 0}, near_curve_.max_code()});
   for (int b = r_px; b >= -r_px; --b) {
     for (int a = -r_px; a <= r_px; ++a) {
       if (a == 0 && b == 0) continue;
       const double theta = near_offset_deg({a, b});
       if (theta > extent) continue;
       const double g = std::exp(-theta * theta / (2.0 * sigma * sigma)) / (2.0 * M_PI * sigma * sigma) * area;
-      out.push_back({{a, b}, curve_.nearest_code(black + scale * beta * g)});
+      out.push_back({{a, b}, near_curve_.nearest_code(black + scale * beta * g)});
     }
   }
   return out;
@@ -168,12 +169,12 @@ PsfShown StimulusLayout::psf_shown_from_codes(const std::vector<std::pair<PixelO
   // The inverse of psf_pattern by moments, on the light really drawn:
   // a 2-D Gaussian has E[theta^2] = 2 sigma^2, and the halo (all but the
   // centre pixel) holds beta (1 - g0) of the light.
-  const double black = curve_.black_level();
+  const double black = near_curve_.black_level();
   const double d_deg = near_pixel_deg_;
   const double floor_deg = d_deg / 2.0;
   double centre = 0.0, m0 = 0.0, m2 = 0.0;
   for (const auto& [o, code] : codes) {
-    const double e = curve_.luminance_rel(code) - black;
+    const double e = near_curve_.luminance_rel(code) - black;
     if (o.a == 0 && o.b == 0) {
       centre = e;
       continue;
@@ -225,10 +226,10 @@ Presented StimulusLayout::shown(const Stimulus& s) const {
       o.luminance_rel = level(s.luminance_rel);
       // A C darker than the window's full white by the contrast, to the
       // levels the layer can show; an invisible C has no orientation.
-      const int letter = curve_.nearest_code(1.0 - std::clamp(s.contrast, 0.0, 1.0));
-      o.contrast = 1.0 - curve_.luminance_rel(letter);
+      const int letter = near_curve_.nearest_code(1.0 - std::clamp(s.contrast, 0.0, 1.0));
+      o.contrast = 1.0 - near_curve_.luminance_rel(letter);
       o.n_orientations = s.n_orientations;
-      o.orientation = letter == curve_.max_code() ? 0 : s.orientation;
+      o.orientation = letter == near_curve_.max_code() ? 0 : s.orientation;
       break;
     }
     case Task::kPsf: {
@@ -339,7 +340,7 @@ FrameSet StimulusLayout::frames(const Stimulus& asked) const {
       FrameSlice slice = blank_slice();
       draw_dot(slice.far, s.cell, s.dot_radius_px, code(s.luminance_rel));
       const int half = letter_window_half_px();
-      const auto letter = static_cast<std::uint16_t>(curve_.nearest_code(1.0 - std::clamp(asked.contrast, 0.0, 1.0)));
+      const auto letter = static_cast<std::uint16_t>(near_curve_.nearest_code(1.0 - std::clamp(asked.contrast, 0.0, 1.0)));
       for (int b = half; b >= -half; --b) {
         for (int a = -half; a <= half; ++a) {
           const PixelOffset o{a, b};

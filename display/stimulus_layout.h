@@ -78,7 +78,8 @@ class StimulusLayout {
 
   const Prototype& prototype() const { return prototype_; }
   const LayoutOptions& options() const { return options_; }
-  const TransferCurve& curve() const { return curve_; }
+  const TransferCurve& curve() const { return curve_; }            // the far layer's
+  const TransferCurve& near_curve() const { return near_curve_; }  // the near layer's (its own, or the far's)
   bool has_near_layer() const { return prototype_.near_layer == NearLayer::kLcd; }
 
   Presented shown(const Stimulus& s) const;
@@ -135,6 +136,7 @@ class StimulusLayout {
   Prototype prototype_;
   LayoutOptions options_;
   TransferCurve curve_;
+  TransferCurve near_curve_;
   double near_pixel_deg_ = 0.0;
   std::vector<PixelOffset> reference_near_;
   std::vector<PixelOffset> reference_far_;

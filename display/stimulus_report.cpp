@@ -96,7 +96,7 @@ std::vector<std::string> describe_stimulus(const StimulusLayout& layout, const S
                     std::to_string(s.orientation) + " of " + std::to_string(s.n_orientations));
       out.push_back("  contrast asked " + fixed(asked.contrast, 4) + ", shown " + fixed(s.contrast, 4) +
                     "; the faintest C the layer shows has contrast " +
-                    fixed(1.0 - curve.luminance_rel(curve.max_code() - 1), 4));
+                    fixed(1.0 - layout.near_curve().luminance_rel(layout.near_curve().max_code() - 1), 4));
       break;
     }
     case Task::kPsf: {

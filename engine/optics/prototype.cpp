@@ -75,8 +75,7 @@ const char* near_layer_name(NearLayer n) { return n == NearLayer::kLcd ? "lcd" :
 // against the rules of Prototype::transfer_curve so that TransferCurve can
 // interpolate and invert it without further checks.
 Result<std::vector<TransferKnot>> transfer_knots(const ConfigTable& t, const std::vector<std::array<double, 2>>& pairs,
-                                                 int max_code) {
-  const std::string key = "transfer_curve";
+                                                 int max_code, const std::string& key) {
   if (pairs.size() < 2) return t.error(key, "must have at least 2 [code, luminance_rel] knots (code 0 and code " +
                                                 std::to_string(max_code) + ")");
   std::vector<TransferKnot> knots;
@@ -176,30 +175,53 @@ Result<Prototype> parse_prototype_toml(const std::string& text, const std::strin
   p.bit_depth = bits.value().value_or(8);
   if (p.bit_depth < 1 || p.bit_depth > 16) return t.error("bit_depth", "must be in 1 .. 16 (got " + std::to_string(p.bit_depth) + ")");
 
-  auto gamma = t.number("gamma");
-  CATRA_TRY(gamma);
-  p.gamma = gamma.value().value_or(2.2);
-  if (!(p.gamma > 0.0)) return t.error("gamma", "must be > 0");
+  // One layer's curve from the keys PREFIX gamma, PREFIX transfer_curve
+  // (exclusive) and the contrast ratio already read.
+  auto curve_keys = [&](const std::string& prefix, double contrast_ratio, double& gamma_out,
+                        std::vector<TransferKnot>& table_out) -> Status {
+    auto gamma = t.number(prefix + "gamma");
+    CATRA_TRY(gamma);
+    gamma_out = gamma.value().value_or(2.2);
+    if (!(gamma_out > 0.0)) return t.error(prefix + "gamma", "must be > 0");
+    auto knots = t.points(prefix + "transfer_curve");
+    CATRA_TRY(knots);
+    if (knots.value()) {
+      if (gamma.value()) {
+        return t.error(prefix + "gamma", "cannot be given with `" + prefix +
+                                             "transfer_curve` (a layer has one transfer curve; the table replaces "
+                                             "the gamma curve)");
+      }
+      auto curve = transfer_knots(t, *knots.value(), (1 << p.bit_depth) - 1, prefix + "transfer_curve");
+      CATRA_TRY(curve);
+      table_out = std::move(curve.value());
+      // Code 0 of the table is the black level, which other parts read as
+      // 1 / contrast_ratio: the two must agree (to a hand-edited file's
+      // rounding), or the layer would have two black levels.
+      const double black = table_out.front().luminance_rel;
+      if (!(std::abs(contrast_ratio * black - 1.0) <= 1e-6)) {
+        return t.error(prefix + "contrast_ratio", "must be 1 / the luminance of code 0 in `" + prefix +
+                                                      "transfer_curve` (" + format_number(1.0 / black) + "; got " +
+                                                      format_number(contrast_ratio) + ")");
+      }
+    }
+    return {};
+  };
+  CATRA_TRY(curve_keys("", p.contrast_ratio, p.gamma, p.transfer_curve));
 
-  auto knots = t.points("transfer_curve");
-  CATRA_TRY(knots);
-  if (knots.value()) {
-    if (gamma.value()) {
-      return t.error("gamma", "cannot be given with `transfer_curve` (a prototype has one transfer curve; "
-                              "the table replaces the gamma curve)");
+  // The near layer's own curve (an lcd near layer calibrated apart).
+  if (t.has("near_contrast_ratio") || t.has("near_gamma") || t.has("near_transfer_curve")) {
+    const std::string key = t.has("near_contrast_ratio") ? "near_contrast_ratio" : t.has("near_gamma") ? "near_gamma" : "near_transfer_curve";
+    if (p.near_layer != NearLayer::kLcd) {
+      return t.error(key, "only an lcd near layer has a transfer curve (a pinhole mask shows no codes)");
     }
-    auto curve = transfer_knots(t, *knots.value(), (1 << p.bit_depth) - 1);
-    CATRA_TRY(curve);
-    p.transfer_curve = std::move(curve.value());
-    // Code 0 of the table is the black level, which other parts read as
-    // 1 / contrast_ratio: the two must agree (to a hand-edited file's
-    // rounding), or the prototype would have two black levels.
-    const double black = p.transfer_curve.front().luminance_rel;
-    if (!(std::abs(p.contrast_ratio * black - 1.0) <= 1e-6)) {
-      return t.error("contrast_ratio", "must be 1 / the luminance of code 0 in `transfer_curve` (" +
-                                           format_number(1.0 / black) + "; got " + format_number(p.contrast_ratio) +
-                                           ")");
-    }
+    auto ncr = t.number("near_contrast_ratio");
+    CATRA_TRY(ncr);
+    if (!ncr.value()) return t.error("near_contrast_ratio", "is required with near_gamma or near_transfer_curve");
+    if (!(*ncr.value() > 1.0)) return t.error("near_contrast_ratio", "must be > 1 (got " + format_number(*ncr.value()) + ")");
+    Prototype::NearCurve nc;
+    nc.contrast_ratio = *ncr.value();
+    CATRA_TRY(curve_keys("near_", nc.contrast_ratio, nc.gamma, nc.transfer_curve));
+    p.near_curve = std::move(nc);
   }
 
   auto relief = t.number("eye_relief_mm");
@@ -303,6 +325,16 @@ std::string prototype_to_toml(const Prototype& p) {
     toml::array knots;
     for (const TransferKnot& k : p.transfer_curve) knots.push_back(toml::array{k.code, k.luminance_rel});
     t.insert("transfer_curve", knots);
+  }
+  if (p.near_curve) {
+    t.insert("near_contrast_ratio", p.near_curve->contrast_ratio);
+    if (p.near_curve->transfer_curve.empty()) {
+      t.insert("near_gamma", p.near_curve->gamma);
+    } else {
+      toml::array knots;
+      for (const TransferKnot& k : p.near_curve->transfer_curve) knots.push_back(toml::array{k.code, k.luminance_rel});
+      t.insert("near_transfer_curve", knots);
+    }
   }
   t.insert("eye_relief_mm", p.eye_relief_mm);
   if (p.beam_radius_mm_override) t.insert("beam_radius_mm", *p.beam_radius_mm_override);

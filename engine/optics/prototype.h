@@ -41,6 +41,16 @@ struct Prototype {
   // (luminance 1), linear in between. File key `transfer_curve`, exclusive
   // with `gamma`.
   std::vector<TransferKnot> transfer_curve;
+  // The near layer's own curve, when a programmable near layer was calibrated
+  // apart from the far one (two monitors, two curves): keys `near_contrast_ratio`
+  // with `near_gamma` or `near_transfer_curve`, the same rules as the far
+  // layer's. Without them the near layer shares the far layer's curve.
+  struct NearCurve {
+    double contrast_ratio = 0.0;
+    double gamma = 2.2;
+    std::vector<TransferKnot> transfer_curve;
+  };
+  std::optional<NearCurve> near_curve;
   double eye_relief_mm = 0.0;        // t of Eq. 2: lens-to-eye distance (not in the paper's
                                      // table; 0 puts the lens at the eye as Figure 3 draws it)
   std::vector<Task> tests;           // what it can run

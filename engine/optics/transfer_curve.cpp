@@ -26,12 +26,19 @@ std::vector<double> table_levels(const std::vector<TransferKnot>& knots, int max
 
 }  // namespace
 
-TransferCurve::TransferCurve(const Prototype& p)
-    : max_code_((1 << p.bit_depth) - 1), black_(1.0 / p.contrast_ratio), gamma_(p.gamma) {
-  if (!p.transfer_curve.empty()) {
-    CATRA_CHECK(p.transfer_curve.front().code == 0 && p.transfer_curve.back().code == max_code_,
+TransferCurve::TransferCurve(const Prototype& p) : TransferCurve(p.bit_depth, p.contrast_ratio, p.gamma, p.transfer_curve) {}
+
+TransferCurve TransferCurve::near_layer(const Prototype& p) {
+  if (!p.near_curve) return TransferCurve(p);
+  return TransferCurve(p.bit_depth, p.near_curve->contrast_ratio, p.near_curve->gamma, p.near_curve->transfer_curve);
+}
+
+TransferCurve::TransferCurve(int bit_depth, double contrast_ratio, double gamma, const std::vector<TransferKnot>& table)
+    : max_code_((1 << bit_depth) - 1), black_(1.0 / contrast_ratio), gamma_(gamma) {
+  if (!table.empty()) {
+    CATRA_CHECK(table.front().code == 0 && table.back().code == max_code_,
                 "a transfer_curve runs from code 0 to the top code");
-    table_levels_rel_ = table_levels(p.transfer_curve, max_code_);
+    table_levels_rel_ = table_levels(table, max_code_);
     black_ = table_levels_rel_.front();
   }
 }

@@ -14,7 +14,10 @@ namespace catra {
 
 class TransferCurve {
  public:
+  // The far layer's curve (the prototype's `gamma` / `transfer_curve`).
   explicit TransferCurve(const Prototype& p);
+  // The near layer's: its own curve when the prototype has one, else the far's.
+  static TransferCurve near_layer(const Prototype& p);
   int max_code() const { return max_code_; }
   double black_level() const { return black_; }
   // Luminance of a code value, relative to full white.
@@ -24,6 +27,7 @@ class TransferCurve {
   double nearest_level(double target_rel) const { return luminance_rel(nearest_code(target_rel)); }
 
  private:
+  TransferCurve(int bit_depth, double contrast_ratio, double gamma, const std::vector<TransferKnot>& table);
   int max_code_;
   double black_;
   double gamma_;

@@ -104,3 +104,31 @@ TEST(CalibrateCli, MonotoneWithoutBothEndsExits2) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+// The near layer's readings give the near layer its own curve; the far
+// layer's curve and the white luminance stay as they were.
+TEST(CalibrateCli, NearLayerGetsItsOwnCurve) {
+  const std::string dir = test::temp_dir("cli-calibrate-near");
+  const std::string out = dir + "/dual_lcd_near.toml";
+  auto r = test::run_catra("calibrate --prototype dual_lcd --layer near --measurements '" +
+                           std::string(CATRA_TEST_DATA) + "/../../examples/calibration/dual_lcd_far.csv' --out '" + out + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto p = load_prototype_file(out);
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  const Prototype builtin = *builtin_prototype("dual_lcd");
+  EXPECT_EQ(p->gamma, builtin.gamma);
+  EXPECT_EQ(p->contrast_ratio, builtin.contrast_ratio);
+  EXPECT_EQ(p->max_luminance_cd_m2, builtin.max_luminance_cd_m2);
+  ASSERT_TRUE(p->near_curve.has_value());
+  EXPECT_NEAR(p->near_curve->gamma, 2.31, 0.02);
+  EXPECT_NEAR(p->near_curve->contrast_ratio, 520.0, 10.0);
+  // The near layer's codes follow the fit, the far layer's the built-in gamma.
+  EXPECT_NEAR(TransferCurve::near_layer(p.value()).luminance_rel(128), std::pow(128.0 / 255.0, 2.31), 0.01);
+  EXPECT_DOUBLE_EQ(TransferCurve(p.value()).luminance_rel(128), TransferCurve(builtin).luminance_rel(128));
+}
+
+}  // namespace
+}  // namespace catra

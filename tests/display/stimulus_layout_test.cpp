@@ -220,3 +220,32 @@ TEST(FrameDecoder, RefusesFramesThatShowSomethingElse) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+// A near layer calibrated apart draws the C and the PSF model in its own codes,
+// and the decoder reads them with the same curve.
+TEST(StimulusLayout, NearLayerPatternsUseTheNearLayersCurve) {
+  Prototype p = *builtin_prototype("dual_lcd");
+  p.near_curve = Prototype::NearCurve{200.0, 1.0, {}};  // linear, black at 1/200
+  const StimulusLayout layout(p);
+  Stimulus s = Stimulus{};
+  s.task = Task::kContrast;
+  s.contrast = 0.3;
+  const Presented shown = layout.shown(s);
+  const TransferCurve near = TransferCurve::near_layer(p);
+  EXPECT_DOUBLE_EQ(shown.stimulus.contrast, 1.0 - near.luminance_rel(near.nearest_code(0.7)));
+  EXPECT_NE(near.nearest_code(0.7), TransferCurve(p).nearest_code(0.7));
+  for (Task task : {Task::kContrast, Task::kPsf}) {
+    s.task = task;
+    s.model_beta = 0.4;
+    s.model_sigma_deg = 1.5;
+    auto decoded = decode_frames(layout, layout.frames(s));
+    ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+    EXPECT_EQ(presented_to_json(decoded.value()).dump(), presented_to_json(layout.shown(s)).dump()) << task_name(task);
+  }
+}
+
+}  // namespace
+}  // namespace catra

@@ -134,3 +134,55 @@ TEST(TransferCurveTable, TableFollowsTheBitDepth) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+const char* kDualWithNearCurve = R"(
+name = "dual_near"
+near_layer = "lcd"
+pixel_pitch_mm = 0.28
+layer_gap_mm = 24.0
+lens_diopters = 20.0
+contrast_ratio = 550.0
+max_luminance_cd_m2 = 700.0
+tests = ["pupil", "scan", "brightness", "contrast", "psf"]
+near_contrast_ratio = 400.0
+near_gamma = 1.8
+)";
+
+TEST(NearLayerCurve, HasItsOwnGammaAndRoundTrips) {
+  auto p = parse_prototype_toml(kDualWithNearCurve, "dual_near.toml");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  ASSERT_TRUE(p->near_curve.has_value());
+  const TransferCurve near = TransferCurve::near_layer(p.value());
+  EXPECT_DOUBLE_EQ(near.black_level(), 1.0 / 400.0);
+  EXPECT_DOUBLE_EQ(near.luminance_rel(100), 1.0 / 400.0 + (1.0 - 1.0 / 400.0) * std::pow(100.0 / 255.0, 1.8));
+  EXPECT_DOUBLE_EQ(TransferCurve(p.value()).black_level(), 1.0 / 550.0);
+  auto back = parse_prototype_toml(prototype_to_toml(p.value()), "round trip");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_TRUE(back->near_curve.has_value());
+  EXPECT_EQ(back->near_curve->gamma, 1.8);
+  EXPECT_EQ(back->near_curve->contrast_ratio, 400.0);
+  // Without the keys the near layer shares the far layer's curve.
+  const Prototype dual = *builtin_prototype("dual_lcd");
+  EXPECT_FALSE(dual.near_curve.has_value());
+  EXPECT_EQ(TransferCurve::near_layer(dual).luminance_rel(77), TransferCurve(dual).luminance_rel(77));
+}
+
+TEST(NearLayerCurve, RulesNameTheKey) {
+  auto without_ratio = parse_prototype_toml(std::string(kDualWithNearCurve).replace(
+                                                std::string(kDualWithNearCurve).find("near_contrast_ratio = 400.0"),
+                                                std::string("near_contrast_ratio = 400.0").size(), ""),
+                                            "f.toml");
+  ASSERT_FALSE(without_ratio.ok());
+  EXPECT_NE(without_ratio.error().message.find("near_contrast_ratio"), std::string::npos) << without_ratio.error().message;
+  const Prototype phone = *builtin_prototype("phone");
+  std::string mask = prototype_to_toml(phone) + "\nnear_gamma = 2.0\nnear_contrast_ratio = 300.0\n";
+  auto on_mask = parse_prototype_toml(mask, "m.toml");
+  ASSERT_FALSE(on_mask.ok());
+  EXPECT_NE(on_mask.error().message.find("only an lcd near layer"), std::string::npos) << on_mask.error().message;
+}
+
+}  // namespace
+}  // namespace catra
