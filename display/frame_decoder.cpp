@@ -61,6 +61,13 @@ Result<Dot> one_dot(const std::vector<LitPixel>& lit, const std::string& where) 
   return d;
 }
 
+// The test dot as the stimulus's cell, size and luminance.
+void take_test_dot(Stimulus& o, const Dot& d, const TransferCurve& curve) {
+  o.cell = d.cell;
+  o.dot_radius_px = d.radius_px;
+  o.luminance_rel = curve.luminance_rel(d.code);
+}
+
 Status expect_pinhole(const StimulusLayout& layout, const FrameSlice& slice, const std::string& where) {
   if (!slice.near) return {};
   const LayerImage& near = *slice.near;
@@ -83,8 +90,7 @@ Status expect_pinhole(const StimulusLayout& layout, const FrameSlice& slice, con
 Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f) {
   const Prototype& proto = layout.prototype();
   const TransferCurve& curve = layout.curve();
-  const bool paired = f.task == Task::kBrightness || f.task == Task::kPsf;
-  const std::size_t want_slices = paired ? 3 : 1;
+  const std::size_t want_slices = StimulusLayout::slice_count(f.task);
   if (f.slices.size() != want_slices) {
     return Error{std::string("a ") + task_name(f.task) + " stimulus has " + std::to_string(want_slices) +
                  " slices, the captured frames " + std::to_string(f.slices.size())};
@@ -120,9 +126,7 @@ Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f)
     case Task::kScan: {
       auto d = one_dot(far_lit(layout, f.slices[0].far), "scan");
       CATRA_TRY(d);
-      o.cell = d.value().cell;
-      o.dot_radius_px = d.value().radius_px;
-      o.luminance_rel = curve.luminance_rel(d.value().code);
+      take_test_dot(o, d.value(), curve);
       o.dwell_s = f.hold_s;
       CATRA_TRY(expect_pinhole(layout, f.slices[0], "scan"));
       break;
@@ -136,31 +140,15 @@ Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f)
       CATRA_TRY(reference);
       if (reference.value().radius_px != 0) return Error{task + ": the reference dot is not one pixel"};
       if (!far_lit(layout, f.slices[2].far).empty()) return Error{task + ": the gap slice is not dark"};
-      o.cell = test.value().cell;
-      o.dot_radius_px = test.value().radius_px;
-      o.luminance_rel = curve.luminance_rel(test.value().code);
+      take_test_dot(o, test.value(), curve);
       o.reference_cell = reference.value().cell;
       o.reference_luminance_rel = curve.luminance_rel(reference.value().code);
       CATRA_TRY(expect_pinhole(layout, f.slices[0], task + " " + slice_name(0)));
       if (f.task == Task::kBrightness) {
         CATRA_TRY(expect_pinhole(layout, f.slices[1], task + " " + slice_name(1)));
       } else {
-        // The model pattern: every near pixel out to the widest extent, in the
-        // order psf_pattern lists them (the centre first, then rows from the
-        // top), so that the moments are summed in the same order.
-        const LayerImage& near = *f.slices[1].near;
-        const double extent = layout.options().psf_extent_deg;
-        const int r_px = static_cast<int>(std::ceil(extent / layout.near_pixel_deg())) + 1;
-        std::vector<std::pair<PixelOffset, int>> codes;
-        codes.push_back({{0, 0}, near.at(layout.near_x({0, 0}), layout.near_y({0, 0}))});
-        for (int b = r_px; b >= -r_px; --b) {
-          for (int a = -r_px; a <= r_px; ++a) {
-            if (a == 0 && b == 0) continue;
-            const PixelOffset po{a, b};
-            if (layout.near_offset_deg(po) > extent) continue;
-            codes.push_back({po, near.at(layout.near_x(po), layout.near_y(po))});
-          }
-        }
+        // The model pattern: every near pixel out to the widest extent.
+        const std::vector<std::pair<PixelOffset, int>> codes = layout.psf_codes_in(*f.slices[1].near);
         const PsfShown m = layout.psf_shown_from_codes(codes);
         o.model_beta = m.beta;
         o.model_sigma_deg = m.sigma_deg;
@@ -170,9 +158,7 @@ Result<Presented> decode_frames(const StimulusLayout& layout, const FrameSet& f)
     case Task::kContrast: {
       auto d = one_dot(far_lit(layout, f.slices[0].far), "contrast");
       CATRA_TRY(d);
-      o.cell = d.value().cell;
-      o.dot_radius_px = d.value().radius_px;
-      o.luminance_rel = curve.luminance_rel(d.value().code);
+      take_test_dot(o, d.value(), curve);
       if (!f.slices[0].near) return Error{"contrast: no near layer to draw the Landolt C on"};
       const LayerImage& near = *f.slices[0].near;
       const int white = curve.max_code();

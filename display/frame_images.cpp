@@ -7,14 +7,13 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include "display/text_frames.h"
 #include "engine/core/atomic_file.h"
 #include "engine/optics/geometry.h"
 
 namespace catra {
 
 namespace {
-
-constexpr const char* kFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 std::string oiio_error(const OIIO::ImageBuf& b) {
   const std::string e = b.geterror();
@@ -113,8 +112,8 @@ Status write_contact_sheet(const StimulusLayout& layout, const std::vector<Sheet
   const float ink[3] = {0.1f, 0.1f, 0.1f};
   const float frame_grey[3] = {0.55f, 0.55f, 0.55f};
   auto text = [&](int x, int y, const std::string& s, int size) -> Status {
-    if (!OIIO::ImageBufAlgo::render_text(sheet, x, y, s, size, kFont, ink)) {
-      return Error{path + ": cannot draw text with " + kFont + ": " + oiio_error(sheet)};
+    if (!OIIO::ImageBufAlgo::render_text(sheet, x, y, s, size, kTextFontPath, ink)) {
+      return Error{path + ": cannot draw text with " + kTextFontPath + ": " + oiio_error(sheet)};
     }
     return {};
   };

@@ -8,12 +8,13 @@ OffscreenDisplay::OffscreenDisplay(StimulusLayout layout, std::unique_ptr<Offscr
 }
 
 Presented OffscreenDisplay::present(const Stimulus& stimulus) {
-  FrameSet frames = layout_.frames(stimulus);
+  Presented shown;
+  FrameSet frames = layout_.frames(stimulus, &shown);
   auto drawn = presenter_->render(frames);
   CATRA_CHECK(drawn.ok(), drawn.ok() ? "" : "the offscreen presenter failed: " + drawn.error().message);
   frames.slices = std::move(drawn).value();
   captured_ = std::move(frames);
-  return layout_.shown(stimulus);
+  return shown;
 }
 
 }  // namespace catra

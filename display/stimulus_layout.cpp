@@ -149,19 +149,33 @@ std::vector<std::pair<PixelOffset, int>> StimulusLayout::psf_pattern(double beta
   const double g0 = 1.0 - std::exp(-r_eq * r_eq / (2.0 * sigma * sigma));
   const double black = near_curve_.black_level();
   const double scale = (1.0 - black) / (beta * g0 + 1.0 - beta);
-  const double extent = psf_extent_deg(sigma);
-  const int r_px = static_cast<int>(std::ceil(extent / d_deg)) + 1;
   std::vector<std::pair<PixelOffset, int>> out;
-  out.push_back({{0, 0}, near_curve_.max_code()});
+  for (const PixelOffset& o : psf_offsets(psf_extent_deg(sigma))) {
+    if (o.a == 0 && o.b == 0) {
+      out.push_back({o, near_curve_.max_code()});
+      continue;
+    }
+    const double theta = near_offset_deg(o);
+    const double g = std::exp(-theta * theta / (2.0 * sigma * sigma)) / (2.0 * M_PI * sigma * sigma) * area;
+    out.push_back({o, near_curve_.nearest_code(black + scale * beta * g)});
+  }
+  return out;
+}
+
+std::vector<PixelOffset> StimulusLayout::psf_offsets(double extent_deg) const {
+  const int r_px = static_cast<int>(std::ceil(extent_deg / near_pixel_deg_)) + 1;
+  std::vector<PixelOffset> out{{0, 0}};
   for (int b = r_px; b >= -r_px; --b) {
     for (int a = -r_px; a <= r_px; ++a) {
-      if (a == 0 && b == 0) continue;
-      const double theta = near_offset_deg({a, b});
-      if (theta > extent) continue;
-      const double g = std::exp(-theta * theta / (2.0 * sigma * sigma)) / (2.0 * M_PI * sigma * sigma) * area;
-      out.push_back({{a, b}, near_curve_.nearest_code(black + scale * beta * g)});
+      if ((a != 0 || b != 0) && near_offset_deg({a, b}) <= extent_deg) out.push_back({a, b});
     }
   }
+  return out;
+}
+
+std::vector<std::pair<PixelOffset, int>> StimulusLayout::psf_codes_in(const LayerImage& near) const {
+  std::vector<std::pair<PixelOffset, int>> out;
+  for (const PixelOffset& o : psf_offsets(options_.psf_extent_deg)) out.push_back({o, near.at(near_x(o), near_y(o))});
   return out;
 }
 
@@ -197,7 +211,9 @@ PsfShown StimulusLayout::psf_shown_from_codes(const std::vector<std::pair<PixelO
   return s;
 }
 
-Presented StimulusLayout::shown(const Stimulus& s) const {
+Presented StimulusLayout::shown(const Stimulus& s) const { return shown_with(s, nullptr); }
+
+Presented StimulusLayout::shown_with(const Stimulus& s, const std::vector<std::pair<PixelOffset, int>>* pattern) const {
   Presented p;
   Stimulus& o = p.stimulus;
   o.task = s.task;
@@ -238,7 +254,8 @@ Presented StimulusLayout::shown(const Stimulus& s) const {
       o.luminance_rel = level(s.luminance_rel);
       o.reference_cell = s.reference_cell;
       o.reference_luminance_rel = level(s.reference_luminance_rel);
-      const PsfShown m = psf_shown_from_codes(psf_pattern(s.model_beta, s.model_sigma_deg));
+      const PsfShown m =
+          psf_shown_from_codes(pattern ? *pattern : psf_pattern(s.model_beta, s.model_sigma_deg));
       o.model_beta = m.beta;
       o.model_sigma_deg = m.sigma_deg;
       break;
@@ -282,8 +299,11 @@ FrameSlice StimulusLayout::blank_slice() const {
   return slice;
 }
 
-FrameSet StimulusLayout::frames(const Stimulus& asked) const {
-  const Presented shown_p = shown(asked);
+FrameSet StimulusLayout::frames(const Stimulus& asked, Presented* shown_out) const {
+  std::vector<std::pair<PixelOffset, int>> pattern;
+  if (asked.task == Task::kPsf) pattern = psf_pattern(asked.model_beta, asked.model_sigma_deg);
+  const Presented shown_p = shown_with(asked, asked.task == Task::kPsf ? &pattern : nullptr);
+  if (shown_out) *shown_out = shown_p;
   const Stimulus& s = shown_p.stimulus;
   FrameSet f;
   f.bit_depth = prototype_.bit_depth;
@@ -326,7 +346,7 @@ FrameSet StimulusLayout::frames(const Stimulus& asked) const {
       if (s.task == Task::kBrightness) {
         pinhole(reference);
       } else {
-        for (const auto& [o, c] : psf_pattern(asked.model_beta, asked.model_sigma_deg)) {
+        for (const auto& [o, c] : pattern) {
           CATRA_CHECK(reference.near->contains(near_x(o), near_y(o)), "the PSF model pattern runs off the near layer");
           reference.near->at(near_x(o), near_y(o)) = static_cast<std::uint16_t>(c);
         }
@@ -351,6 +371,7 @@ FrameSet StimulusLayout::frames(const Stimulus& asked) const {
       break;
     }
   }
+  CATRA_CHECK(f.slices.size() == slice_count(s.task), "a task's frames have slice_count slices");
   return f;
 }
 

@@ -83,10 +83,18 @@ class StimulusLayout {
   bool has_near_layer() const { return prototype_.near_layer == NearLayer::kLcd; }
 
   Presented shown(const Stimulus& s) const;
+  // The frames of `s`; `shown`, when given, receives shown(s) (computed with
+  // the frames, so the PSF model pattern is laid out once).
   // Fills a Presented's lens positions and beam radii from its stimulus's
   // cells and dot radius (Eq. 1; the reference dot is one pixel).
   void place_beams(Presented& p) const;
-  FrameSet frames(const Stimulus& s) const;
+  FrameSet frames(const Stimulus& s, Presented* shown = nullptr) const;
+
+  // How many time slices a task's frames have: 3 for the paired stimuli
+  // (test, reference, dark gap), else 1.
+  static std::size_t slice_count(Task task) {
+    return task == Task::kBrightness || task == Task::kPsf ? 3 : 1;
+  }
 
   // Geometry the decoder shares.
   // Screen pixel (x, y) of an axis offset, and back.
@@ -122,6 +130,9 @@ class StimulusLayout {
   // Moments of a drawn pattern (codes at offsets; the centre must be among
   // them): the parameters it shows.
   PsfShown psf_shown_from_codes(const std::vector<std::pair<PixelOffset, int>>& codes) const;
+  // The codes a near-layer frame holds where a model pattern of the widest
+  // extent could be, in psf_pattern's order (what the decoder sums).
+  std::vector<std::pair<PixelOffset, int>> psf_codes_in(const LayerImage& near) const;
 
   // Whether near offset o is part of the Landolt C's window, and of the
   // letter for an orientation of n.
@@ -129,6 +140,12 @@ class StimulusLayout {
   bool in_letter(PixelOffset o, int orientation, int n_orientations) const;
 
  private:
+  // The near offsets within `extent_deg` of the axis: the centre first, then
+  // rows from the top, left to right. psf_pattern and psf_codes_in list their
+  // pixels in this order, so that the moments are summed alike.
+  std::vector<PixelOffset> psf_offsets(double extent_deg) const;
+  // shown(s), the PSF moments taken from `pattern` when given.
+  Presented shown_with(const Stimulus& s, const std::vector<std::pair<PixelOffset, int>>* pattern) const;
   void draw_dot(LayerImage& far, Cell cell, int radius_px, int code) const;
   void draw_reference(FrameSlice& slice) const;
   FrameSlice blank_slice() const;

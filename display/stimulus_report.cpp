@@ -121,9 +121,9 @@ std::vector<std::string> describe_stimulus(const StimulusLayout& layout, const S
   } else {
     out.push_back("near layer: the fixed pinhole mask (nothing to draw)");
   }
-  const FrameSet f = layout.frames(asked);
-  if (f.slices.size() > 1) {
-    out.push_back("timing: " + std::to_string(f.slices.size()) + " slices of " + fixed(1000.0 * f.slice_s, 0) +
+  const std::size_t slices = StimulusLayout::slice_count(s.task);
+  if (slices > 1) {
+    out.push_back("timing: " + std::to_string(slices) + " slices of " + fixed(1000.0 * layout.options().slice_s, 0) +
                   " ms in turn (test, reference, dark gap), rounded to whole display frames");
   }
   return out;

@@ -8,9 +8,6 @@
 
 namespace catra {
 
-namespace {
-constexpr const char* kFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-}
 
 Result<FrameSet> text_frames(const Prototype& p, const std::vector<std::string>& lines) {
   const bool near = p.near_layer == NearLayer::kLcd;
@@ -26,9 +23,9 @@ Result<FrameSet> text_frames(const Prototype& p, const std::vector<std::string>&
   const int line_px = static_cast<int>(1.4 * font_px);
   int y = std::max(font_px, (h - line_px * static_cast<int>(lines.size())) / 2 + font_px);
   for (const std::string& l : lines) {
-    if (!l.empty() && !OIIO::ImageBufAlgo::render_text(text, w / 2, y, l, font_px, kFont, 1.0f,
+    if (!l.empty() && !OIIO::ImageBufAlgo::render_text(text, w / 2, y, l, font_px, kTextFontPath, 1.0f,
                                                        OIIO::ImageBufAlgo::TextAlignX::Center)) {
-      return Error{std::string("cannot draw text with the font ") + kFont + " (Debian package fonts-dejavu-core): " +
+      return Error{std::string("cannot draw text with the font ") + kTextFontPath + " (Debian package fonts-dejavu-core): " +
                    text.geterror()};
     }
     y += line_px;

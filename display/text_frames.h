@@ -15,6 +15,9 @@
 
 namespace catra {
 
+// The font of every text catra draws (instructions, contact sheets).
+inline constexpr const char* kTextFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
 Result<FrameSet> text_frames(const Prototype& prototype, const std::vector<std::string>& lines);
 
 }  // namespace catra

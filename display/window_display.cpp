@@ -10,17 +10,18 @@ WindowDisplay::WindowDisplay(StimulusLayout layout, std::unique_ptr<WindowPresen
 }
 
 Presented WindowDisplay::present(const Stimulus& stimulus) {
-  current_ = layout_.frames(stimulus);
+  Presented shown;
+  current_ = layout_.frames(stimulus, &shown);
   if (!for_person_) {
     // One cycle of the slices, at least one display frame.
     const double cycle_s = current_.slices.size() > 1 ? current_.slice_s * current_.slices.size()
                                                       : 1.0 / presenter_->refresh_hz();
     FrameSet once = current_;
     once.hold_s = 0.0;
-    auto shown = presenter_->show(once, cycle_s);
-    CATRA_CHECK(shown.ok(), shown.ok() ? "" : "the window presenter failed: " + shown.error().message);
+    auto up = presenter_->show(once, cycle_s);
+    CATRA_CHECK(up.ok(), up.ok() ? "" : "the window presenter failed: " + up.error().message);
   }
-  return layout_.shown(stimulus);
+  return shown;
 }
 
 Result<KeyEvent> WindowDisplay::show_current(double timeout_s) { return presenter_->show(current_, timeout_s); }
