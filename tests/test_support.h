@@ -14,6 +14,10 @@ std::string eye_path(const std::string& name);
 std::string write_text(const std::string& path, const std::string& text);
 std::string read_text(const std::string& path);
 
+// `s` single-quoted for the shell (a quote inside is closed, escaped, reopened).
+std::string shell_quote(const std::string& s);
+bool contains(const std::string& haystack, const std::string& needle);
+
 struct RunResult {
   int exit_code = -1;
   std::string out;  // stdout

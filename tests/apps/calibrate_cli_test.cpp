@@ -16,11 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::run_catra;
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using test::contains;
+const auto q = test::shell_quote;
 
 // examples/calibration/dual_lcd_far.csv: synthetic readings of
 // L = 685 (1/520 + (1 - 1/520) (code/255)^2.31) with 1 % noise.

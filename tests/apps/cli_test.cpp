@@ -14,13 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::run_catra;
-
-// Single-quoted for the shell (the paths here hold no quote).
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using test::contains;
+const auto q = test::shell_quote;
 
 // An eye file whose only fault is a transmission above 1.
 std::string write_bad_eye(const std::string& dir) {

@@ -27,15 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using test::run_catra;
+using test::contains;
+const auto q = test::shell_quote;
 
 // Grid values compare within this (the values are a + i * step).
 constexpr double kGridTolerance = 1e-9;
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
 
 std::string golden(const std::string& name) { return std::string(CATRA_TEST_DATA) + "/quest/" + name; }
 

@@ -39,11 +39,7 @@ int drive(const std::string& args, const std::vector<std::string>& keys, const s
       "[ -n \"$w\" ] && break; sleep 0.05; done; [ -z \"$w\" ] && { kill $pid; exit 90; }; sleep 0.5; " +
       typed + "for i in $(seq 1 100); do kill -0 $pid 2>/dev/null || break; sleep 0.05; done; " +
       "kill -0 $pid 2>/dev/null && { kill $pid; exit 91; }; wait $pid";
-  const int status = std::system(("timeout 60 bash -c '" + [&] {
-                                    std::string quoted;
-                                    for (char c : script) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-                                    return quoted;
-                                  }() + "'").c_str());
+  const int status = std::system(("timeout 60 bash -c " + test::shell_quote(script)).c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
