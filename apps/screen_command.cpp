@@ -83,7 +83,9 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   } else {
     o << "  mean attenuation   - (no opacity)\n";
   }
-  o << "  cataract present   " << (m.summary.cataract_decision ? "yes" : "no") << "\n";
+  o << "  cataract present   " << (m.summary.cataract_outcome == "refer" ? "cannot tell: refer" : (m.summary.cataract_decision ? "yes" : "no"))
+    << std::setprecision(3) << " (P = " << m.summary.cataract_p << ")\n" << std::setprecision(2);
+  if (!m.stop_reason.empty()) o << "  stopped because    " << m.stop_reason << "\n";
   int total = 0;
   std::string parts;
   for (Task t : kAllTasks) {

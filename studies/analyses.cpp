@@ -97,7 +97,7 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
            "opacity_dice", "area_error_mm2", "centroid_error_mm", "attenuation_mae", "attenuation_mae_opaque",
            "attenuation_coverage90", "beta_mae_opaque", "log_sigma_mae_opaque", "contrast_mae_opaque",
            "est_opacity_area_mm2", "est_mean_attenuation_opaque", "est_cataract_present", "true_opacity_area_mm2",
-           "true_cataract_present", "cannot_answer", "warnings"});
+           "true_cataract_present", "cannot_answer", "warnings", "est_cataract_outcome", "stop_reason"});
   for (const json& r : res.results) {
     for (const json& c : r["checkpoints"]) {
       const json& s = c["score"];
@@ -114,7 +114,8 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
                Csv::num(s.value("log_sigma_mae_opaque", json())), Csv::num(s.value("contrast_mae_opaque", json())),
                Csv::num(c["estimate"]["opacity_area_mm2"]), Csv::num(c["estimate"]["mean_attenuation_opaque"]),
                c["estimate"]["cataract_present"].get<bool>() ? "1" : "0", Csv::num(r["truth"]["opacity_area_mm2"]),
-               r["truth"]["cataract_present"].get<bool>() ? "1" : "0", cannot_answer(c) ? "1" : "0", warnings});
+               r["truth"]["cataract_present"].get<bool>() ? "1" : "0", cannot_answer(c) ? "1" : "0", warnings,
+               c["estimate"].value("cataract_outcome", std::string()), r.value("stop_reason", std::string())});
     }
   }
   return csv.write(dir + "/sessions.csv", written);

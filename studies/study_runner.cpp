@@ -90,6 +90,7 @@ ordered_json estimate_summary(const MapSet& m) {
   e["mean_attenuation_opaque"] = mean_attenuation ? ordered_json(*mean_attenuation) : ordered_json(nullptr);
   e["cataract_p"] = m.summary.cataract_p;
   e["cataract_present"] = m.summary.cataract_decision;
+  if (!m.summary.cataract_outcome.empty()) e["cataract_outcome"] = m.summary.cataract_outcome;
   e["pupil_radius_mm"] = m.pupil_radius_mm.mean;
   return e;
 }
@@ -172,7 +173,7 @@ ordered_json run_job(const StudySpec& spec, const StudyJob& job, const CohortMem
   j["sweep_parameter"] = spec.sweep ? ordered_json(spec.sweep->parameter) : ordered_json(nullptr);
   j["sweep_value"] = job.sweep >= 0 ? ordered_json(spec.sweep->values[job.sweep]) : ordered_json(nullptr);
   j["seed"] = options.seed;
-  j["stop_reason"] = result.value().stop_reason;
+  j["stop_reason"] = result.value().maps.stop_reason;
   j["truth"] = estimate_summary(truth);
   j["checkpoints"] = std::move(checkpoints);
   // Per-cell final estimates over the truly opaque cells, for analyses that

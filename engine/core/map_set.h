@@ -34,7 +34,11 @@ struct MapSummary {
   double opacity_area_mm2 = 0.0;
   std::optional<glm::dvec2> opacity_centroid_mm;  // absent when no cell is opaque
   double cataract_p = 0.0;
-  bool cataract_decision = false;
+  bool cataract_decision = false;  // p >= 0.5
+  // The screening verdict (session-output.md, docs): "present" (p >= 0.95),
+  // "clear" (p <= 0.05) or "refer" (the answers could not tell at 95%: the
+  // person should see a clinician). Empty for truth maps.
+  std::string cataract_outcome;
   std::vector<std::string> warnings;
 };
 
@@ -60,7 +64,16 @@ struct MapSet {
   int realignments = 0;
   double duration_s = 0.0;
   std::optional<PlannerTiming> planner_ms;
+  // Why the session ended: the strategy's own stopping rule ("targets met",
+  // "no opacity at 95%", ...), or the budget ("max-responses",
+  // "max-minutes"). Empty for truth maps.
+  std::string stop_reason;
 };
+
+// The screening verdict of a P(cataract_present) (MapSummary::cataract_outcome).
+inline const char* cataract_outcome_for(double p) {
+  return p >= 0.95 ? "present" : (p <= 0.05 ? "clear" : "refer");
+}
 
 // Mean estimated attenuation over the cells estimated opaque (p_opaque >=
 // 0.5); absent when none is. The "mean attenuation in the opacity" of

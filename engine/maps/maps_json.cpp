@@ -46,8 +46,10 @@ ordered_json maps_to_json(const MapSet& m) {
                                  ? ordered_json::array({m.summary.opacity_centroid_mm->x, m.summary.opacity_centroid_mm->y})
                                  : ordered_json(nullptr);
   s["cataract_present"] = ordered_json{{"p", m.summary.cataract_p}, {"decision", m.summary.cataract_decision}};
+  if (!m.summary.cataract_outcome.empty()) s["cataract_present"]["outcome"] = m.summary.cataract_outcome;
   s["warnings"] = m.summary.warnings;
   j["summary"] = std::move(s);
+  if (!m.stop_reason.empty()) j["stop_reason"] = m.stop_reason;
   if (m.responses) {
     ordered_json r;
     int total = 0;
@@ -165,6 +167,7 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
     if (s.contains("cataract_present") && s["cataract_present"].is_object()) {
       m.summary.cataract_p = s["cataract_present"].value("p", 0.0);
       m.summary.cataract_decision = s["cataract_present"].value("decision", false);
+      m.summary.cataract_outcome = s["cataract_present"].value("outcome", std::string());
     }
     if (s.contains("warnings") && s["warnings"].is_array()) {
       for (const json& w : s["warnings"]) {

@@ -14,6 +14,7 @@
 
 #include "engine/core/rng.h"
 #include "engine/optics/geometry.h"
+#include "engine/procedures/uniform_lens_hypothesis.h"
 #include "planner/gaussian_field.h"
 
 namespace catra {
@@ -26,25 +27,44 @@ using planner::LinearForm;
 using planner::std_normal_cdf;
 using planner::std_normal_pdf;
 
-// Population values the likelihood assumes (eye-model.md 6; cohort spreads
-// folded in, studies/cohort-sources.md).
+// Population values the likelihood assumes (eye-model.md 6; cohort spreads,
+// studies/cohort.cpp). The person's fading threshold theta is inferred (a
+// latent dimension of every field and a grid axis of the uniform-lens
+// hypotheses) with the cohort's N(0.3, 0.05^2) as its prior: it is what ties
+// a scan answer to an absolute attenuation, and a person two SDs from the
+// mean otherwise moves a uniform cataract's level by several posterior SDs.
+// The fading SD and the Weber fraction keep their population values with
+// their person-to-person CV of 0.3 folded in (they scale the likelihood's
+// noise, not its centre).
 constexpr double kLapse = 0.04;
-constexpr double kFadingThreshold = 0.3;
-const double kFadingSd = std::sqrt(0.08 * 0.08 + 0.05 * 0.05);
-const double kWeber = std::sqrt(0.08 * 0.08 + 0.04 * 0.04);
+constexpr double kFadingThresholdMean = 0.3;
+constexpr double kFadingThresholdSd = 0.05;
+const double kFadingSd = 0.08 * std::sqrt(1.0 + 0.3 * 0.3);
+const double kWeber = 0.08 * std::sqrt(1.0 + 0.3 * 0.3);
 constexpr double kRhoMean = 0.05;
 constexpr double kRhoSd = 0.01;
 constexpr double kResponseTimeS = 1.2;
 constexpr double kFoveaRadiusDeg = 2.5;
 const double kLn10 = std::log(10.0);
-// Prior odds of H1 (opacities) against H0 (none): even, as a screening
-// device should start.
-constexpr double kPriorH1 = 0.5;
+// Prior probabilities of the hypotheses: no opacity (H0) against some (H1
+// local opacities, H2 a uniform cataract) even, as a screening device should
+// start; H2 a fifth of the cataracts (twice the cohorts' share of uniform
+// cataracts: the diffuse nuclear ones look much the same to a scan).
+constexpr double kPriorH0 = 0.5;
+constexpr double kPriorH1 = 0.4;
+constexpr double kPriorH2 = 0.1;
 // A QUEST+ trial of a PSF or contrast measurement takes about this share of
 // its parameter's variance (measured on the quest grids: 6-10 trials bring the
 // SD to a third).
 constexpr double kQuestShrink = 0.3;
 constexpr int kMaxFieldResponses = 4000;
+// The smallest opacity the "nothing left unfound" rule protects, in cells:
+// the miss-rate definition (connected opaque regions of 3 cells or
+// more; on the phone 0.06 mm^2, a 0.25 mm spot).
+constexpr double kMinOpacityCells = 3.0;
+// A session may end "done" only when P(an opacity of kMinOpacityCells lies
+// where the maps say clear) is below this.
+constexpr double kMaxMissProbability = 0.05;
 // Once an opacity is believed present, nothing is worth asking below one
 // cell's worth of uncertainty every 50 s of the person's time.
 constexpr double kMinScorePerSDecided = 0.02;
@@ -105,17 +125,22 @@ struct BayesModel::Impl {
   std::vector<Cell> nodes;
   std::vector<glm::dvec2> node_xy;
   std::vector<bool> node_inside;  // centre inside the estimated pupil
+  // Inside and within one node of a test cell's reach: where the miss rule
+  // looks. The rim beyond (the pupil's 2-SD band) is never probed by a beam
+  // wholly inside the pupil; its cells keep the prior's SD in the maps.
+  std::vector<bool> node_reachable;
   std::map<Cell, int> node_index;
+  std::vector<std::vector<int>> neighbours;  // 4-neighbours on the node lattice
   int rho_index = 0;
+  int theta_index = 0;  // the person's fading threshold
   double cells_per_node = 1.0;
 
   std::vector<Cell> tests;          // cells a beam may probe (footprint inside the pupil, node-aligned)
 
   std::vector<GaussianField> fields;
 
-  // H0: grid over haze a_h and rho.
-  std::vector<double> h0_a, h0_rho, h0_logw;
-  double h0_log_evidence = 0.0;
+  // H0 (haze below the criterion) and H2 (uniform cataract), exact grids.
+  std::optional<UniformLensHypothesis> h0, h2;
 
   // PSF and contrast (dual LCD).
   std::map<Cell, std::unique_ptr<PsfMeasure>> psf;
@@ -127,6 +152,8 @@ struct BayesModel::Impl {
   Candidate::Kind last_kind = Candidate::kField;
   bool trace = false;  // CATRA_BAYES_TRACE set: one line per question on stderr
   int field_trials = 0;
+  // The last "nothing left unfound" check (plan()): at which answer, and its P.
+
 
   bool wants(MapKind k) const { return opts.maps.count(k) > 0; }
   glm::dvec2 xy(Cell c) const { return lens_from_pixel_mm(proto, c); }
@@ -138,6 +165,17 @@ struct BayesModel::Impl {
     }
     return best;
   }
+  // Field weights for model averaging over the length scales: their
+  // posterior under an even prior (the evidence ratio).
+  std::vector<double> field_weights() const {
+    double mx = -std::numeric_limits<double>::infinity();
+    for (const auto& f : fields) mx = std::max(mx, f.log_evidence());
+    std::vector<double> w;
+    double s = 0.0;
+    for (const auto& f : fields) s += w.emplace_back(std::exp(f.log_evidence() - mx));
+    for (double& x : w) x /= s;
+    return w;
+  }
   double log_evidence_h1() const {
     double mx = -std::numeric_limits<double>::infinity();
     for (const auto& f : fields) mx = std::max(mx, f.log_evidence());
@@ -145,9 +183,29 @@ struct BayesModel::Impl {
     for (const auto& f : fields) s += std::exp(f.log_evidence() - mx);
     return mx + std::log(s / fields.size());
   }
-  double p_h1() const {
-    const double lo = std::log(kPriorH1 / (1.0 - kPriorH1)) + log_evidence_h1() - h0_log_evidence;
-    return 1.0 / (1.0 + std::exp(-lo));
+  // Posterior probabilities of H0, H1, H2.
+  struct ModelProbs {
+    double h0 = 0.0, h1 = 0.0, h2 = 0.0;
+  };
+  ModelProbs model_probs() const {
+    const double l0 = std::log(kPriorH0) + h0->log_evidence();
+    const double l1 = std::log(kPriorH1) + log_evidence_h1();
+    const double l2 = std::log(kPriorH2) + h2->log_evidence();
+    const double mx = std::max({l0, l1, l2});
+    ModelProbs p{std::exp(l0 - mx), std::exp(l1 - mx), std::exp(l2 - mx)};
+    const double s = p.h0 + p.h1 + p.h2;
+    p.h0 /= s, p.h1 /= s, p.h2 /= s;
+    return p;
+  }
+  double p_h1() const { return model_probs().h1; }
+  // Mean and variance of a cell's attenuation mixed over H0, H1 (its
+  // length-scale average e1, v1) and H2 (law of total variance).
+  std::pair<double, double> mixture(const ModelProbs& pr, double e1, double v1, const UniformLensHypothesis::Summary& u0,
+                                    const UniformLensHypothesis::Summary& u2) const {
+    const double mean = pr.h1 * e1 + pr.h0 * u0.a_mean + pr.h2 * u2.a_mean;
+    const double second = pr.h1 * (v1 + e1 * e1) + pr.h0 * (u0.a_var + u0.a_mean * u0.a_mean) +
+                          pr.h2 * (u2.a_var + u2.a_mean * u2.a_mean);
+    return {mean, std::max(0.0, second - mean * mean)};
   }
 
   // Bilinear form of a cell's latent value over the nodes.
@@ -230,13 +288,15 @@ struct BayesModel::Impl {
     const Link L = link;
     if (s.task == Task::kScan) {
       // eye-model.md 6, scan: delta = 1 - phi A; P(faded) = Phi((delta - theta) / sd).
+      // theta, the person's threshold, enters linearly: zeta = -theta / sd.
+      o.zeta.terms.emplace_back(theta_index, -1.0 / kFadingSd);
       if (s.dot_radius_px == 0) {
         o.u = cell_form(s.cell);
-        o.F = [L, phi_c](double f) { return (1.0 - phi_c * (1.0 - L.a(f)) - kFadingThreshold) / kFadingSd; };
+        o.F = [L, phi_c](double f) { return (1.0 - phi_c * (1.0 - L.a(f))) / kFadingSd; };
       } else {
         double residual = 0.0;
         o.u = wide_share_form(g, c_xy, r_f, residual);
-        o.F = [phi_c](double A) { return (1.0 - phi_c * std::clamp(A, 0.0, 1.0) - kFadingThreshold) / kFadingSd; };
+        o.F = [phi_c](double A) { return (1.0 - phi_c * std::clamp(A, 0.0, 1.0)) / kFadingSd; };
         o.extra_eta_var = phi_c * phi_c * residual / (kFadingSd * kFadingSd);
       }
       return o;
@@ -266,57 +326,58 @@ struct BayesModel::Impl {
     return o;
   }
 
-  // P(yes) of a scan or brightness answer under H0 with haze a_h and rho.
-  double h0_p_yes(const Stimulus& s, double a_h, double rho) const {
+  // The geometry of a scan or brightness answer for the uniform-lens hypotheses.
+  UniformLensQuestion uniform_question(const Stimulus& s) const {
+    UniformLensQuestion q;
     const glm::dvec2 c_xy = xy(s.cell);
     const double r_c = glm::length(c_xy);
     const double r_f = beam_radius_mm(proto, s.dot_radius_px);
     const double phi_c = std::max(1e-6, pupil_share(r_f, pupil.mean, r_c));
-    double eta;
-    if (s.task == Task::kScan) {
-      eta = (1.0 - phi_c * (1.0 - a_h) - kFadingThreshold) / kFadingSd;
-    } else {
+    q.scan = s.task == Task::kScan;
+    q.phi = phi_c;
+    if (!q.scan) {
       const glm::dvec2 j_xy = xy(s.reference_cell);
       const double r_j = glm::length(j_xy);
       const double phi_j = std::max(1e-6, pupil_share(beam, pupil.mean, r_j));
-      eta = (std::log(s.luminance_rel / s.reference_luminance_rel) + std::log(phi_c / phi_j) -
-             rho * kLn10 * (r_c * r_c - r_j * r_j)) / kWeber;
+      q.log_known_ratio = std::log(s.luminance_rel / s.reference_luminance_rel) + std::log(phi_c / phi_j);
+      q.r2_difference_mm2 = r_c * r_c - r_j * r_j;
     }
-    return 0.5 * kLapse + (1.0 - kLapse) * std_normal_cdf(eta);
+    return q;
   }
 
-  struct H0Summary {
-    double a_mean = 0.0, a_var = 0.0, rho_mean = kRhoMean;
-  };
-  H0Summary h0_summary() const {
-    H0Summary s;
-    const double mx = *std::max_element(h0_logw.begin(), h0_logw.end());
-    double total = 0.0, a1 = 0.0, a2 = 0.0, r1 = 0.0;
-    for (std::size_t k = 0; k < h0_logw.size(); ++k) {
-      const double w = std::exp(h0_logw[k] - mx);
-      const double a = h0_a[k / h0_rho.size()], r = h0_rho[k % h0_rho.size()];
-      total += w, a1 += w * a, a2 += w * a * a, r1 += w * r;
-    }
-    s.a_mean = a1 / total;
-    s.a_var = std::max(0.0, a2 / total - s.a_mean * s.a_mean);
-    s.rho_mean = r1 / total;
-    return s;
-  }
-
-  // P(some node inside the pupil has a >= crit | H1, answers): 256 draws
-  // from the best field's belief over the inside nodes (Cholesky), from a
-  // stream keyed by the number of answers, so it is deterministic.
-  // Averaged over the three length scales with equal weight, not by their
+  // Two probabilities under H1 from the same 256 draws of each field's
+  // belief over the nodes inside the pupil (Cholesky; a stream keyed by the
+  // number of answers, so deterministic):
+  //  - p_exists: some node has a >= crit (cataract_present under H1);
+  //  - p_missed: the draw has an opacity (a 4-connected set of nodes above
+  //    crit) of at least kMinOpacityCells cells none of whose nodes the map
+  //    calls opaque (`called_opaque`), i.e. the maps would leave a
+  //    cohort-sized opacity unfound: the miss rate, per draw. An
+  //    opacity the maps found but whose edge is uncertain is not a miss.
+  // Averaged over the length scales with equal weight, not by their
   // evidence: a short-range field keeps doubt where no beam has been, which
   // the smooth field of highest evidence forgets (measured: a healthy
   // verdict weighted by evidence missed the thin peripheral spokes of
   // e3-cortical after 72 answers). The price is longer healthy sessions.
-  double p_exists_h1() const {
-    double p = 0.0;
-    for (const auto& g : fields) p += p_exists(g);
-    return p / fields.size();
+  //  - miss_risk: per node, the share of draws in which it lies in such an
+  //    unfound opacity (where the planner should look next).
+  struct Exceedance {
+    double p_exists = 0.0, p_missed = 0.0;
+    std::vector<double> miss_risk;
+  };
+  Exceedance exceedance_h1(const std::vector<bool>& called_opaque) const {
+    Exceedance e;
+    e.miss_risk.assign(nodes.size(), 0.0);
+    for (const auto& g : fields) {
+      const Exceedance one = exceedance(g, called_opaque);
+      e.p_exists += one.p_exists / fields.size();
+      e.p_missed += one.p_missed / fields.size();
+      for (std::size_t n = 0; n < nodes.size(); ++n) e.miss_risk[n] += one.miss_risk[n] / fields.size();
+    }
+    return e;
   }
-  double p_exists(const GaussianField& g) const {
+  double p_exists_h1() const { return exceedance_h1(std::vector<bool>(nodes.size(), true)).p_exists; }
+  Exceedance exceedance(const GaussianField& g, const std::vector<bool>& called_opaque) const {
     std::vector<int> in;
     for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
       if (node_inside[n]) in.push_back(n);
@@ -330,7 +391,7 @@ struct BayesModel::Impl {
     }
     cov.diagonal().array() += 1e-9;
     Eigen::LLT<Eigen::MatrixXd> llt(cov);
-    if (llt.info() != Eigen::Success) return 1.0;
+    if (llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(nodes.size(), 0.0)};
     Rng rng(opts.seed, static_cast<std::uint64_t>(field_trials), RngComponent::kStrategy);
     constexpr int kDraws = 256;
     Eigen::MatrixXd z(k, kDraws);
@@ -338,15 +399,74 @@ struct BayesModel::Impl {
       for (int a = 0; a < k; ++a) z(a, d) = rng.normal();
     }
     const Eigen::MatrixXd f = llt.matrixL() * z;  // one triangular matrix product for all draws
-    int hits = 0;
-    for (int d = 0; d < kDraws; ++d) hits += (f.col(d) + mean).maxCoeff() >= f_crit;
-    return static_cast<double>(hits) / kDraws;
+    int hits = 0, missed = 0;
+    std::vector<double> risk(nodes.size(), 0.0);
+    std::vector<int> label(nodes.size()), stack, component;
+    for (int d = 0; d < kDraws; ++d) {
+      const Eigen::VectorXd draw = f.col(d) + mean;
+      hits += draw.maxCoeff() >= f_crit;
+      // Flood fill the excursions above crit over the inside nodes.
+      std::fill(label.begin(), label.end(), 0);
+      for (int a = 0; a < k; ++a) label[in[a]] = draw[a] >= f_crit && node_reachable[in[a]] ? -1 : 0;
+      bool any_missed = false;
+      for (int a = 0; a < k; ++a) {
+        if (label[in[a]] != -1) continue;
+        double cells = 0.0;
+        bool found = false;
+        stack.assign(1, in[a]);
+        component.clear();
+        label[in[a]] = 1;
+        while (!stack.empty()) {
+          const int n = stack.back();
+          stack.pop_back();
+          component.push_back(n);
+          cells += cells_per_node;
+          found = found || called_opaque[n];
+          for (int nb : neighbours[n]) {
+            if (label[nb] == -1) label[nb] = 1, stack.push_back(nb);
+          }
+        }
+        if (!found && cells >= kMinOpacityCells) {
+          any_missed = true;
+          for (int n : component) risk[n] += 1.0 / kDraws;
+        }
+      }
+      missed += any_missed;
+    }
+    return Exceedance{static_cast<double>(hits) / kDraws, static_cast<double>(missed) / kDraws, std::move(risk)};
   }
 
-  // Per-node statistics of the best field.
+  // The last Monte Carlo check of the H1 fields (plan(), every 25th answer).
+  int exceedance_at = -1;
+  Exceedance exceedance_now;
+  double p_missed = 1.0;
+
+  // Per-node statistics of one field.
   struct NodeStats {
     std::vector<double> m, v, ea, dea, va, p, dp;
   };
+  // The same averaged over the length scales by their posterior weights
+  // (Bayesian model averaging; mixture moments for ea and va): what the
+  // maps and the stopping rules read.
+  NodeStats node_stats_averaged() const {
+    const std::vector<double> w = field_weights();
+    NodeStats s;
+    const int n = static_cast<int>(nodes.size());
+    for (auto* vec : {&s.m, &s.v, &s.ea, &s.dea, &s.va, &s.p, &s.dp}) vec->assign(n, 0.0);
+    std::vector<double> e2(n, 0.0);
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (w[k] < 1e-9) continue;
+      const NodeStats one = node_stats(fields[k]);
+      for (int a = 0; a < n; ++a) {
+        s.m[a] += w[k] * one.m[a], s.v[a] += w[k] * one.v[a];
+        s.ea[a] += w[k] * one.ea[a], s.dea[a] += w[k] * one.dea[a];
+        e2[a] += w[k] * (one.va[a] + one.ea[a] * one.ea[a]);
+        s.p[a] += w[k] * one.p[a], s.dp[a] += w[k] * one.dp[a];
+      }
+    }
+    for (int a = 0; a < n; ++a) s.va[a] = std::max(0.0, e2[a] - s.ea[a] * s.ea[a]);
+    return s;
+  }
   NodeStats node_stats(const GaussianField& g) const {
     NodeStats s;
     const int n = static_cast<int>(nodes.size());
@@ -394,7 +514,15 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
     m.node_inside.push_back(glm::length(m.xy(c)) <= R);
   }
   const int M = static_cast<int>(m.nodes.size());
+  m.neighbours.resize(M);
+  for (int n = 0; n < M; ++n) {
+    for (const Cell d : {Cell{m.stride, 0}, Cell{-m.stride, 0}, Cell{0, m.stride}, Cell{0, -m.stride}}) {
+      auto it = m.node_index.find(Cell{m.nodes[n].i + d.i, m.nodes[n].j + d.j});
+      if (it != m.node_index.end()) m.neighbours[n].push_back(it->second);
+    }
+  }
   m.rho_index = M;
+  m.theta_index = M + 1;
 
   // Test cells: node-aligned, the beam inside the pupil with a two-SD margin.
   const double safe = R - 2.0 * pupil_radius_mm.sd;
@@ -402,6 +530,10 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
     if (glm::length(m.node_xy[n]) + m.beam <= safe) m.tests.push_back(m.nodes[n]);
   }
   if (m.tests.empty()) m.tests.push_back(Cell{0, 0});
+  double reach_mm = 0.0;
+  for (const Cell& c : m.tests) reach_mm = std::max(reach_mm, glm::length(m.xy(c)));
+  reach_mm += m.stride * m.pitch + 1e-9;
+  for (int n = 0; n < M; ++n) m.node_reachable.push_back(m.node_inside[n] && glm::length(m.node_xy[n]) <= reach_mm);
   // H1 prior: f = g + e, g a common offset, e Matern-3/2 with length l.
   // Sparse (probit link): 5% of the lens opaque a priori (P(a >= crit) =
   // 0.05 per cell), total SD 1.28 split 1.0 local / 0.8 common.
@@ -424,10 +556,11 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
     // opacity is likeliest a priori (12% of cells at the edge against 5% on
     // average). Without it a smooth field trusted central answers about the
     // periphery and declared e3-cortical's peripheral spokes absent.
-    Eigen::VectorXd mean(M + 1);
+    Eigen::VectorXd mean(M + 2);
     for (int a = 0; a < M; ++a) mean[a] = mu + (m.link.probit ? 0.6 : 0.05) * glm::dot(m.node_xy[a], m.node_xy[a]) / (R * R);
     mean[M] = kRhoMean;
-    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 1, M + 1);
+    mean[M + 1] = kFadingThresholdMean;
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 2, M + 2);
     for (int a = 0; a < M; ++a) {
       for (int b = a; b < M; ++b) {
         const double d = glm::length(m.node_xy[a] - m.node_xy[b]) * std::sqrt(3.0) / l;
@@ -436,21 +569,15 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
       }
     }
     cov(M, M) = kRhoSd * kRhoSd;
+    cov(M + 1, M + 1) = kFadingThresholdSd * kFadingThresholdSd;
     m.fields.emplace_back(std::move(mean), std::move(cov));
   }
 
-  // H0: haze uniform on [0, crit), rho normal.
-  for (int k = 0; k < 10; ++k) m.h0_a.push_back(options.opacity_criterion * (k + 0.5) / 10.0);
-  for (int k = -5; k <= 5; ++k) m.h0_rho.push_back(kRhoMean + kRhoSd * 0.5 * k);
-  double z = 0.0;
-  for (double a : m.h0_a) {
-    (void)a;
-    for (double r : m.h0_rho) z += std::exp(-0.5 * std::pow((r - kRhoMean) / kRhoSd, 2));
-  }
-  for (double a : m.h0_a) {
-    (void)a;
-    for (double r : m.h0_rho) m.h0_logw.push_back(-0.5 * std::pow((r - kRhoMean) / kRhoSd, 2) - std::log(z));
-  }
+  // H0: haze uniform on [0, crit); H2: a uniform cataract, uniform on
+  // [crit, 0.95]; rho and theta normal with their population priors.
+  const UniformLensModel ulm{kLapse, kFadingSd, kWeber};
+  m.h0.emplace(0.0, options.opacity_criterion, 10, kRhoMean, kRhoSd, kFadingThresholdMean, kFadingThresholdSd, ulm);
+  m.h2.emplace(options.opacity_criterion, 0.95, 15, kRhoMean, kRhoSd, kFadingThresholdMean, kFadingThresholdSd, ulm);
 }
 
 BayesModel::~BayesModel() = default;
@@ -460,7 +587,8 @@ double BayesModel::p_cataract() const {
   // P(cataract_present) = P(H1) P(some cell inside the pupil opaque | H1),
   // the second by Monte Carlo over the H1 field (fixed seed: deterministic).
   const Impl& m = *impl_;
-  return m.p_h1() * m.p_exists_h1();
+  const auto pr = m.model_probs();
+  return pr.h2 + pr.h1 * m.p_exists_h1();
 }
 
 void BayesModel::tell(const Trial& trial) {
@@ -470,18 +598,9 @@ void BayesModel::tell(const Trial& trial) {
   if (s.task == Task::kScan || s.task == Task::kBrightness) {
     ++m.field_trials;
     for (auto& g : m.fields) g.update(m.observation(g, s, r.yes), m.update_method);
-    double log_total = -std::numeric_limits<double>::infinity();
-    std::vector<double> upd(m.h0_logw.size());
-    for (std::size_t k = 0; k < m.h0_logw.size(); ++k) {
-      const double p = m.h0_p_yes(s, m.h0_a[k / m.h0_rho.size()], m.h0_rho[k % m.h0_rho.size()]);
-      upd[k] = m.h0_logw[k] + std::log(r.yes ? p : 1.0 - p);
-      log_total = std::max(log_total, upd[k]);
-    }
-    double sum = 0.0;
-    for (double u : upd) sum += std::exp(u - log_total);
-    const double log_z = log_total + std::log(sum);
-    m.h0_log_evidence += log_z;
-    for (std::size_t k = 0; k < upd.size(); ++k) m.h0_logw[k] = upd[k] - log_z;
+    const UniformLensQuestion q = m.uniform_question(s);
+    m.h0->update(q, r.yes);
+    m.h2->update(q, r.yes);
     return;
   }
   if (s.task == Task::kPsf) {
@@ -509,18 +628,19 @@ void BayesModel::tell(const Trial& trial) {
 
 std::optional<Stimulus> BayesModel::plan(int trial_index) {
   Impl& m = *impl_;
-  // Stopping rules read the field of highest evidence; questions are scored
-  // under the three length scales in turn (answer n under field n mod 3), so
-  // that a cell only the smooth field believes clear, by correlation with its
-  // neighbours, is still asked about (measured: scoring under the best field
-  // alone never probed the centre of e2-nuclear on the dual LCD and
-  // declared it clear).
-  const auto st = m.node_stats(m.fields[m.best_field()]);
+  // Stopping rules read the fields averaged by their evidence; questions are
+  // scored under the three length scales in turn (answer n under field n mod
+  // 3), so that a cell only the smooth field believes clear, by correlation
+  // with its neighbours, is still asked about (measured: scoring under the
+  // best field alone never probed the centre of e2-nuclear on the dual LCD
+  // and declared it clear).
+  const auto st = m.node_stats_averaged();
   const GaussianField& g = m.fields[m.field_trials % m.fields.size()];
   const auto sp = m.node_stats(g);
-  const auto h0 = m.h0_summary();
-  const double pi1 = m.p_h1();
-  const double pi0 = 1.0 - pi1;
+  const auto pr_models = m.model_probs();
+  const auto h0 = m.h0->summary();
+  const auto h2 = m.h2->summary();
+  const double pi1 = pr_models.h1, pi0 = pr_models.h0, pi2 = pr_models.h2;
   const int M = static_cast<int>(m.nodes.size());
   const double t_a = m.opts.target_attenuation_sd;
   const bool want_opacity = m.wants(MapKind::kOpacity) || m.opts.screen;
@@ -529,42 +649,56 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   // --- Stopping rules ---
   double p_max = 0.0, e_mis = 0.0, e_opaque = 0.0, sd2_opaque = 0.0;
   int n_opaque = 0;
+  std::vector<bool> called_opaque(M, false);
   for (int n = 0; n < M; ++n) {
     if (!m.node_inside[n]) continue;
     p_max = std::max(p_max, st.p[n]);
-    const double pm = pi1 * st.p[n];
+    const double pm = pi1 * st.p[n] + pi2;
     e_mis += m.cells_per_node * std::min(pm, 1.0 - pm);
     e_opaque += m.cells_per_node * pm;
     if (pm >= 0.5) {
-      const double e1 = st.ea[n];
-      const double var = pi1 * st.va[n] + pi0 * h0.a_var + pi1 * pi0 * std::pow(e1 - h0.a_mean, 2);
-      sd2_opaque += var;
+      called_opaque[n] = true;
+      sd2_opaque += m.mixture(pr_models, st.ea[n], st.va[n], h0, h2).second;
       ++n_opaque;
     }
   }
-  // P(cataract) lies between pi1 max_c p_c and pi1; the Monte Carlo value
-  // between them is needed only when the bounds do not decide.
-  double p_cat = pi1 * p_max;
-  bool absent = pi1 <= 0.05;
+  // P(cataract) = pi2 + pi1 P(some node opaque | H1) lies between
+  // pi2 + pi1 max_c p_c and pi2 + pi1; the Monte Carlo value between them is
+  // needed only when the bounds do not decide.
+  double p_cat = pi2 + pi1 * p_max;
+  bool absent = pi1 + pi2 <= 0.05;
   // Once the field itself looks clear, the Monte Carlo P(some cell opaque | H1)
   // decides (every 25th answer: it costs a Cholesky of each field, and the
   // time to choose a question is a goal; p95 stays clear of it).
-  if (!absent && pi1 * p_max < 0.05 && e_opaque < 3.0 && m.field_trials % 25 == 0) {
-    absent = pi1 * m.p_exists_h1() <= 0.05;
+  if (m.field_trials % 25 == 0 && m.exceedance_at != m.field_trials) {
+    m.exceedance_now = m.exceedance_h1(called_opaque);
+    m.exceedance_at = m.field_trials;
+    bool all_opaque = true;
+    for (int n = 0; n < M; ++n) all_opaque = all_opaque && (!m.node_inside[n] || called_opaque[n]);
+    m.p_missed = pi1 * m.exceedance_now.p_missed + (all_opaque ? 0.0 : pi2);
   }
+  const bool fresh = m.exceedance_at == m.field_trials;
+  if (!absent && p_cat < 0.05 && e_opaque < 3.0 && fresh) absent = pi2 + pi1 * m.exceedance_now.p_exists <= 0.05;
   if (absent) {
-    stop_reason_ = m.opts.screen ? "cataract_present decided (absent)" : "no opacity at 95%";
+    stop_reason_ = m.opts.screen ? "cataract_present decided: clear" : "no opacity at 95%";
     return std::nullopt;
   }
-  if (pi1 >= 0.95 && p_cat < 0.95 && m.field_trials % 25 == 0) p_cat = pi1 * m.p_exists_h1();
+  if (pi1 + pi2 >= 0.95 && p_cat < 0.95 && fresh) p_cat = pi2 + pi1 * m.exceedance_now.p_exists;
   if (m.opts.screen && p_cat >= 0.95) {
-    stop_reason_ = "cataract_present decided (present)";
+    stop_reason_ = "cataract_present decided: present";
     return std::nullopt;
   }
   if (m.field_trials >= kMaxFieldResponses) {
     stop_reason_ = "response cap";
     return std::nullopt;
   }
+  // "Done" (targets met, nothing left worth asking) needs the maps to leave
+  // no cohort-sized opacity unfound at 95% (kMaxMissProbability), from the
+  // answers: checked by Monte Carlo every 25th answer once the other rules
+  // would stop.
+  // (The Monte Carlo above, refreshed every 25th answer.)
+  const bool miss_blocks = m.exceedance_at < 0 || m.p_missed > kMaxMissProbability;
+  auto nothing_unfound = [&]() { return !miss_blocks; };
 
   // Clear, trusted reference cells: the lowest upper bound of attenuation.
   std::vector<std::pair<double, Cell>> refs;
@@ -576,7 +710,19 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   if (refs.size() > 6) refs.resize(6);
 
   // --- Node weights of the look-ahead (bayes_strategy.h) ---
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(M + 1);
+  // Targets of the maps (the PSF and contrast ones are checked below).
+  bool targets_met = !m.opts.screen;
+  if (!m.opts.screen) {
+    if (want_opacity && e_mis > std::max(1.0, m.opts.target_misclassified_share * e_opaque)) targets_met = false;
+    if (want_att && n_opaque > 0 && std::sqrt(sd2_opaque / n_opaque) > t_a) targets_met = false;
+  }
+  // Search mode: the maps meet their targets but might still leave an
+  // opacity unfound; only finding it is worth asking about (measured on the
+  // default eye: with the map terms kept, the answers went on refining the
+  // nuclear opacity's attenuation, far below its target, and the session took
+  // 1,137 answers).
+  const bool search_only = targets_met && miss_blocks && m.exceedance_at >= 0;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(g.size());
   double between = 0.0;  // weight of Var(pi1)
   for (int n = 0; n < M; ++n) {
     if (!m.node_inside[n]) continue;
@@ -589,8 +735,14 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
       wn += sp.dea[n] * sp.dea[n] / (t_a * t_a);
       between += m.cells_per_node * std::pow(sp.ea[n] - h0.a_mean, 2) / (t_a * t_a);
     }
+    // Where the maps might leave an opacity unfound: resolving a node in
+    // such a draw's excursion is worth a coin-flip cell of opacity per unit
+    // of its risk (weight per unit of Var(f_n) reduced).
+    if (search_only) wn = 0.0;
+    if (miss_blocks && m.exceedance_at >= 0) wn += 4.0 * m.exceedance_now.miss_risk[n] / sp.v[n];
     w[n] = m.cells_per_node * wn;
   }
+  if (search_only) between = 0.0;
   // Screening: the decision itself is what is uncertain. Var(cataract_present)
   // is weighed as much as the whole map (one unit per cell), or questions
   // that only tell H0 from H1 look worth nothing while every cell's own
@@ -601,28 +753,25 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     between = std::max(between, 4.0 * m.cells_per_node * inside);
   }
 
-  bool targets_met = !m.opts.screen;
-  if (!m.opts.screen) {
-    if (want_opacity && e_mis > std::max(1.0, m.opts.target_misclassified_share * e_opaque)) targets_met = false;
-    if (want_att && n_opaque > 0 && std::sqrt(sd2_opaque / n_opaque) > t_a) targets_met = false;
-  }
-
   Candidate best;
   best.score = -1.0;
   auto consider_field = [&](Stimulus s) {
     const BinaryObservation o = m.observation(g, s, true);
     const planner::Prediction pr = g.predict(o);
     // Expected reduction within H1, through the covariance.
-    Eigen::VectorXd sa = Eigen::VectorXd::Zero(M + 1);
+    Eigen::VectorXd sa = Eigen::VectorXd::Zero(g.size());
     for (const auto& [i, c] : o.u.terms) sa.noalias() += c * g.covariance().col(i);
     const double gain_h1 = pr.gain_factor() * sa.cwiseProduct(sa).dot(w);
-    // Between the models (H0's predictive at its posterior mean).
-    const double p0 = m.h0_p_yes(s, h0.a_mean, h0.rho_mean);
-    const double py = pi1 * pr.p_yes + pi0 * p0;
+    // Between the models: the expected change of P(not H0) (H1 and H2 as one).
+    const UniformLensQuestion q = m.uniform_question(s);
+    const double p0 = m.h0->predictive_p_yes(q);
+    const double p_rest = (pi1 * pr.p_yes + pi2 * m.h2->predictive_p_yes(q)) / std::max(1e-12, pi1 + pi2);
+    const double pi_rest = pi1 + pi2;
+    const double py = pi_rest * p_rest + pi0 * p0;
     double dvar = 0.0;
     if (py > 1e-12 && py < 1.0 - 1e-12) {
-      const double post1 = pi1 * pr.p_yes / py, post0 = pi1 * (1.0 - pr.p_yes) / (1.0 - py);
-      dvar = py * std::pow(post1 - pi1, 2) + (1.0 - py) * std::pow(post0 - pi1, 2);
+      const double post1 = pi_rest * p_rest / py, post0 = pi_rest * (1.0 - p_rest) / (1.0 - py);
+      dvar = py * std::pow(post1 - pi_rest, 2) + (1.0 - py) * std::pow(post0 - pi_rest, 2);
     }
     const double gain = pi1 * gain_h1 + between * dvar;
     const double time = s.task == Task::kScan ? py * kResponseTimeS + (1.0 - py) * s.dwell_s : kResponseTimeS;
@@ -692,14 +841,14 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   if (want_psf || want_contrast) {
     const Cell clear = refs.front().second;
     int clear_cells = 0;
-    for (int n = 0; n < M; ++n) clear_cells += m.node_inside[n] && pi1 * st.p[n] < 0.5;
+    for (int n = 0; n < M; ++n) clear_cells += m.node_inside[n] && !called_opaque[n];
     auto offer = [&](double gain, Candidate::Kind kind, Stimulus s) {
       const double score = gain / kResponseTimeS;
       if (score > best.score) best = Candidate{s, score, kind};
     };
     for (const Cell& t : m.tests) {
       const int n = m.node_index.at(t);
-      const double pm = pi1 * st.p[n];
+      const double pm = pi1 * st.p[n] + pi2;
       if (pm < 0.5) continue;
       // A measurement that has reached its own QUEST+ stopping rule
       // (target SD or 40 trials) is not offered again.
@@ -745,14 +894,14 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     }
   }
 
-  if (targets_met && p_cat >= 0.95) {
+  if (targets_met && p_cat >= 0.95 && nothing_unfound()) {
     stop_reason_ = "targets met";
     return std::nullopt;
   }
   // While cataract_present is undecided only a verdict or the budget ends the
   // session (measured: stopping on a low score ended screening sessions
   // "undecided, probably clear" after 30 answers on 10 of 14 cataracts).
-  if (p_cat >= 0.95 && best.score < kMinScorePerSDecided) {
+  if (p_cat >= 0.95 && best.score < kMinScorePerSDecided && nothing_unfound()) {
     stop_reason_ = "nothing left worth asking";
     return std::nullopt;
   }
@@ -763,8 +912,8 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   }
   m.last_kind = best.kind;
   if (m.trace) {
-    std::fprintf(stderr, "t=%d pi1=%.4f logZ1=%.2f logZ0=%.2f pmax=%.3f emis=%.1f eop=%.1f rms=%.3f best=%s k=%d cell=(%d,%d) score=%.4f L=%.3f/%.3f\n",
-                 m.field_trials, pi1, m.log_evidence_h1(), m.h0_log_evidence, p_max, e_mis, e_opaque,
+    std::fprintf(stderr, "t=%d pmiss=%.3f pi2=%.4f pi1=%.4f logZ1=%.2f logZ0=%.2f pmax=%.3f emis=%.1f eop=%.1f rms=%.3f best=%s k=%d cell=(%d,%d) score=%.4f L=%.3f/%.3f\n",
+                 m.field_trials, m.p_missed, pi2, pi1, m.log_evidence_h1(), m.h0->log_evidence(), p_max, e_mis, e_opaque,
                  n_opaque ? std::sqrt(sd2_opaque / n_opaque) : 0.0, task_name(best.stimulus.task),
                  best.stimulus.dot_radius_px, best.stimulus.cell.i, best.stimulus.cell.j, best.score,
                  best.stimulus.luminance_rel, best.stimulus.reference_luminance_rel);
@@ -774,9 +923,12 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
 
 void BayesModel::fill(MapSet& out) const {
   const Impl& m = *impl_;
-  const GaussianField& g = m.fields[m.best_field()];
-  const auto h0 = m.h0_summary();
-  const double pi1 = m.p_h1(), pi0 = 1.0 - pi1;
+  // Each cell's H1 belief averaged over the length scales by their evidence,
+  // then mixed over the hypotheses.
+  const std::vector<double> fw = m.field_weights();
+  const auto pr = m.model_probs();
+  const auto h0 = m.h0->summary();
+  const auto h2 = m.h2->summary();
   const Estimate c0 = m.c0 ? m.c0->threshold() : Estimate{0.05, 0.05};
   int opaque = 0;
   glm::dvec2 sum(0.0);
@@ -784,13 +936,18 @@ void BayesModel::fill(MapSet& out) const {
     CellMaps cm;
     cm.cell = c;
     cm.xy_mm = m.xy(c);
-    const auto [f, v0] = g.moments(m.cell_form(c));
-    const double v = std::max(1e-12, v0);
-    const double p1 = std_normal_cdf((f - m.f_crit) / std::sqrt(v));
-    cm.p_opaque = pi1 * p1;
-    const double e1 = m.link.mean_a(f, v), var1 = m.link.var_a(f, v);
-    const double mean = pi1 * e1 + pi0 * h0.a_mean;
-    const double var = pi1 * var1 + pi0 * h0.a_var + pi1 * pi0 * (e1 - h0.a_mean) * (e1 - h0.a_mean);
+    const LinearForm form = m.cell_form(c);
+    double p1 = 0.0, e1 = 0.0, e1_2 = 0.0;
+    for (std::size_t k = 0; k < m.fields.size(); ++k) {
+      const auto [f, v0] = m.fields[k].moments(form);
+      const double v = std::max(1e-12, v0);
+      const double e = m.link.mean_a(f, v);
+      p1 += fw[k] * std_normal_cdf((f - m.f_crit) / std::sqrt(v));
+      e1 += fw[k] * e;
+      e1_2 += fw[k] * (m.link.var_a(f, v) + e * e);
+    }
+    cm.p_opaque = pr.h1 * p1 + pr.h2;
+    const auto [mean, var] = m.mixture(pr, e1, std::max(0.0, e1_2 - e1 * e1), h0, h2);
     cm.attenuation = Estimate{mean, std::sqrt(var)};
     const bool is_opaque = cm.p_opaque >= 0.5;
     if (is_opaque) {

@@ -57,6 +57,7 @@ MapSet BayesStrategy::maps() const {
   m.beam_radius_mm = beam_radius_mm(prototype_, 0);
   if (model_) {
     model_->fill(m);
+    m.stop_reason = model_->stop_reason();
   } else {
     m.summary.warnings.push_back("the session ended while measuring the pupil: no map yet");
   }

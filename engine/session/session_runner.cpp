@@ -67,6 +67,8 @@ Result<SessionResult> SessionRunner::run(const std::function<void(const SessionP
   }
   if (log_ && result.stop_reason != "quit") CATRA_TRY(log_->mark_finished(result.stop_reason));
   result.maps = finish_maps(strategy_.maps());
+  // The strategy's own reason when it stopped itself; the budget's otherwise.
+  if (result.stop_reason != "finished" || result.maps.stop_reason.empty()) result.maps.stop_reason = result.stop_reason;
   result.replayed = replayed_;
   return result;
 }
@@ -80,6 +82,7 @@ MapSet SessionRunner::finish_maps(MapSet m) const {
     realigned += t.response.realigned;
   }
   m.responses = responses;
+  if (m.summary.cataract_outcome.empty()) m.summary.cataract_outcome = cataract_outcome_for(m.summary.cataract_p);
   m.realignments = realigned;
   m.duration_s = trials_.empty() ? 0.0 : trials_.back().session_time_s;
   if (!planner_ms_.empty()) {
