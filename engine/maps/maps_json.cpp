@@ -158,6 +158,7 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
     m.cells.push_back(c);
   }
 
+  if (j.contains("stop_reason") && j["stop_reason"].is_string()) m.stop_reason = j["stop_reason"].get<std::string>();
   if (j.contains("summary") && j["summary"].is_object()) {
     const json& s = j["summary"];
     if (s.contains("opacity_area_mm2") && s["opacity_area_mm2"].is_number()) m.summary.opacity_area_mm2 = s["opacity_area_mm2"].get<double>();

@@ -946,7 +946,7 @@ void BayesModel::fill(MapSet& out) const {
       e1 += fw[k] * e;
       e1_2 += fw[k] * (m.link.var_a(f, v) + e * e);
     }
-    cm.p_opaque = pr.h1 * p1 + pr.h2;
+    cm.p_opaque = std::clamp(pr.h1 * p1 + pr.h2, 0.0, 1.0);  // (rounding can pass 1)
     const auto [mean, var] = m.mixture(pr, e1, std::max(0.0, e1_2 - e1 * e1), h0, h2);
     cm.attenuation = Estimate{mean, std::sqrt(var)};
     const bool is_opaque = cm.p_opaque >= 0.5;

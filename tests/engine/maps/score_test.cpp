@@ -103,6 +103,8 @@ TEST(MapsJson, RoundTripAndSchema) {
   m.summary.opacity_centroid_mm = glm::dvec2(0.1, -0.2);
   m.summary.cataract_decision = true;
   m.summary.cataract_p = 0.97;
+  m.summary.cataract_outcome = "present";
+  m.stop_reason = "targets met";
   m.summary.warnings = {"w"};
   m.responses = std::map<std::string, int>{{"scan", 5}};
   m.duration_s = 3.5;
@@ -122,6 +124,10 @@ TEST(MapsJson, RoundTripAndSchema) {
   EXPECT_DOUBLE_EQ(back->cells[0].psf_beta->mean, 0.3);
   EXPECT_EQ(back->summary.warnings, m.summary.warnings);
   EXPECT_DOUBLE_EQ(back->summary.opacity_centroid_mm->y, -0.2);
+  EXPECT_EQ(j["summary"]["cataract_present"]["outcome"], "present");
+  EXPECT_EQ(j["stop_reason"], "targets met");
+  EXPECT_EQ(back->summary.cataract_outcome, "present");
+  EXPECT_EQ(back->stop_reason, "targets met");
   // Bad files are named with the key and the rule.
   test::write_text(dir + "/bad.json", R"({"schema": "catra.maps/1", "pupil_radius_mm": {"mean": 2, "sd": 0},
     "grid": {"pitch_mm": 0.1, "beam_radius_mm": 0.05}, "cells": [{"x_mm": 0, "y_mm": 0, "p_opaque": 2}]})");

@@ -185,3 +185,64 @@ TEST(BayesStrategy, TheAlternativesRunAndTheBadOnesAreRefused) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+TEST(BayesStrategy, AUniformCataractIsNeverScreenedClear) {
+  // Issue 11: with --screen, e6-uniform (45% of the light lost everywhere)
+  // ended "clear" with P = 0.009 after 34 answers, because equal brightness
+  // everywhere read as no opacity. A uniform cataract is its own hypothesis
+  // now, and the scans' fading decides it.
+  SessionOptions o = bayes_options(*builtin_prototype("phone"));
+  o.screen = true;
+  const BayesRun u = run("e6-uniform", "phone", o);
+  EXPECT_TRUE(u.maps.summary.cataract_decision);
+  EXPECT_GE(u.maps.summary.cataract_p, 0.95);
+  EXPECT_EQ(u.maps.stop_reason, "cataract_present decided: present");
+}
+
+TEST(BayesStrategy, ACutShortScreeningSaysRefer) {
+  // After the pupil and a handful of answers nothing is decided at 95%: the
+  // outcome the session runner reports then is "refer", not "clear".
+  SessionOptions o = bayes_options(*builtin_prototype("phone"));
+  o.screen = true;
+  const BayesRun b = run("e1-healthy", "phone", o, 20);
+  EXPECT_GT(b.maps.summary.cataract_p, 0.05);
+  EXPECT_LT(b.maps.summary.cataract_p, 0.95);
+  EXPECT_STREQ(cataract_outcome_for(b.maps.summary.cataract_p), "refer");
+  EXPECT_TRUE(b.maps.stop_reason.empty());  // the strategy did not stop itself
+}
+
+TEST(BayesStrategy, TheDefaultEyeHasBothOpacitiesFound) {
+  // Issue 11: the quick start's eye (a nuclear opacity and a cortical spoke
+  // from the lower-left edge) ended after 442 answers with the spoke missing
+  // (Dice 0.79, attenuation error 0.19 over the opaque cells). The session
+  // may end "done" only when no opacity of 3 cells is left unfound at 95%.
+  auto eye = parse_eye_toml(default_eye_toml(), "built-in default eye", ".");
+  ASSERT_TRUE(eye.ok());
+  const Prototype proto = *builtin_prototype("phone");
+  const SessionOptions o = bayes_options(proto);
+  auto s = make_strategy(proto, o);
+  ASSERT_TRUE(s.ok());
+  DirectDisplay display(proto);
+  StandardObserver observer(eye.value(), proto, o.seed);
+  int n = 0;
+  while (auto stim = s.value()->next()) {
+    Trial t;
+    t.index = n++;
+    t.presented = display.present(*stim);
+    t.response = observer.respond(t.presented, t.index);
+    t.session_time_s = observer.session_time_s();
+    s.value()->tell(t);
+  }
+  const MapSet maps = s.value()->maps();
+  const Score sc = score_maps(maps, truth_maps(eye.value(), proto));
+  EXPECT_GE(sc.opacity_dice, 0.9);
+  EXPECT_LE(*sc.attenuation_mae_opaque, 0.05);
+  EXPECT_LT(n, 4000);  // ended by its own rule, not the cap
+  EXPECT_FALSE(maps.stop_reason.empty());
+}
+
+}  // namespace
+}  // namespace catra
