@@ -5,9 +5,11 @@
 // The model (what the code below implements; numbers are population values of
 // eye-model.md section 6 and studies/cohort-sources.md):
 //
-//  - Two hypotheses. H0: no opacity; the lens is clear up to a uniform haze
-//    a_h < the opacity criterion (a grid over a_h and the Stiles-Crawford rho,
-//    exact). H1: opacities; a latent Gaussian field f over a lattice of nodes
+//  - Three hypotheses (prior 0.5 / 0.4 / 0.1). H0: no opacity; the lens is
+//    clear up to a uniform haze a_h < the opacity criterion. H2: a uniform
+//    cataract, a >= the criterion everywhere. Both are exact grids over a,
+//    the Stiles-Crawford rho and the person's fading threshold
+//    (uniform_lens_hypothesis.h). H1: opacities; a latent Gaussian field f over a lattice of nodes
 //    (every cell on the phone and dual LCD, every third on the DLP, cells
 //    between nodes bilinear), attenuation a = Phi(f) (the "sparse" prior: f
 //    has a low mean, so the lens is clear nearly everywhere and a Matern-3/2
@@ -18,13 +20,15 @@
 //    asks for; `SessionOptions::bayes_prior` selects it.
 //  - Hyperparameters: three H1 fields with Matern length scales 0.5, 1 and
 //    2 mm run side by side; each carries its model evidence (the product of
-//    its answers' predictive probabilities) and the session uses the one of
-//    highest evidence (type-II maximum likelihood over a grid), H1's evidence
-//    being their average. P(H1 | answers) follows from the two evidences.
+//    its answers' predictive probabilities) and the maps and stopping rules
+//    average them by it (Bayesian model averaging over the length scale),
+//    H1's evidence being their average. P(H0, H1, H2 | answers) follow from
+//    the evidences.
 //  - Likelihoods: the task models of eye-model.md 6 with the person's lapse
-//    (0.04: the population's 0.02 and its fatigue), fading threshold (0.3,
-//    its person-to-person SD folded into the fading SD) and Weber fraction
-//    (0.08, likewise widened) at population values; rho is inferred; the
+//    (0.04: the population's 0.02 and its fatigue) and Weber fraction (0.08,
+//    its person-to-person CV folded in) at population values; the fading
+//    threshold (prior N(0.3, 0.05^2)) and rho are inferred (latent
+//    dimensions of every field); the
 //    pupil radius comes first from its own QUEST+ posterior and enters as phi.
 //  - Inference: assumed density filtering with exact projected quadrature
 //    (planner/gaussian_field.h); `bayes_inference = linearised` is the
@@ -48,7 +52,10 @@
 // costs the dwell, anything else a response time of 1.2 s).
 //
 // Stops at the response or time budget, when no question is worth 0.02 units
-// per second once an opacity is believed present, when no opacity is believed at 95% (a healthy eye), in
+// per second once an opacity is believed present (and nothing is left
+// unfound: P(an opacity of 3 cells where the maps say clear) <= 5%, Monte
+// Carlo every 25th answer; until then, with the targets met, the planner only
+// searches), when no opacity is believed at 95% (a healthy eye), in
 // screening mode once cataract_present is decided either way at 95%, and
 // otherwise once every requested map meets its target.
 //
