@@ -158,13 +158,6 @@ struct BayesModel::Impl {
   bool wants(MapKind k) const { return opts.maps.count(k) > 0; }
   glm::dvec2 xy(Cell c) const { return lens_from_pixel_mm(proto, c); }
 
-  int best_field() const {
-    int best = 0;
-    for (int k = 1; k < static_cast<int>(fields.size()); ++k) {
-      if (fields[k].log_evidence() > fields[best].log_evidence()) best = k;
-    }
-    return best;
-  }
   // Field weights for model averaging over the length scales: their
   // posterior under an even prior (the evidence ratio).
   std::vector<double> field_weights() const {
@@ -197,7 +190,6 @@ struct BayesModel::Impl {
     p.h0 /= s, p.h1 /= s, p.h2 /= s;
     return p;
   }
-  double p_h1() const { return model_probs().h1; }
   // Mean and variance of a cell's attenuation mixed over H0, H1 (its
   // length-scale average e1, v1) and H2 (law of total variance).
   std::pair<double, double> mixture(const ModelProbs& pr, double e1, double v1, const UniformLensHypothesis::Summary& u0,

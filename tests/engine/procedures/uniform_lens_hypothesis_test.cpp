@@ -77,9 +77,10 @@ TEST(UniformLensHypothesis, BrightnessMatchesDependOnRhoOnly) {
 }
 
 TEST(UniformLensHypothesis, LearnsTheFadingThresholdFromScans) {
-  // A haze near 0 (H0 grid on [0, 0.02)), a person who calls half the full
-  // scans faded at delta ~ 0.01 has theta near 0.01 + 0: the posterior moves
-  // well below the prior's 0.3 with its SD shrinking.
+  // A lens known clear (a in [0, 0.02)) and scans with phi = 0.8, so the
+  // loss is delta ~ 0.2: a person who calls a quarter of them faded has
+  // theta ~ 0.2 + 0.67 fading SD ~ 0.26, below the prior's 0.3, and the
+  // posterior moves there with its SD shrinking.
   UniformLensHypothesis h(0.0, 0.02, 2, 0.05, 0.01, 0.3, 0.05, UniformLensModel{0.04, 0.085, 0.089});
   const double prior_sd = h.summary().theta_sd;
   for (int k = 0; k < 60; ++k) h.update(scan(0.8), k % 4 == 0);  // delta = 0.2: a quarter faded
