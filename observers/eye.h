@@ -53,8 +53,33 @@ struct Region {
   std::optional<double> constant_strength_over_disk(glm::dvec2 center_mm, double radius_mm) const;
 };
 
-// The standard observer's parameters (eye-model.md 6, "Observer keys").
+// The shape of the psychometric functions of the pupil, scan and brightness
+// tasks. The spec's standard observer is probit (eye-model.md 6); the others
+// are observers unlike the planner's likelihood, for evaluating it
+// (issue 11). Each keeps the probit's threshold and its slope there:
+//  - logistic: P = 1 / (1 + exp(-z pi / sqrt(3))), z the probit's argument
+//    (a logistic of the same SD, heavier tails);
+//  - weibull: the scan is a detection, P(faded) = 1 - exp(-ln 2 (delta /
+//    theta)^k) with k = 2 theta / (ln 2 fading_sd sqrt(2 pi)) (equal slope at
+//    delta = theta, nothing seen at delta <= 0); the pupil and brightness
+//    tasks are two-sided comparisons with no Weibull form and use the
+//    logistic.
+enum class PsychometricShape { kProbit, kLogistic, kWeibull };
+const char* psychometric_shape_name(PsychometricShape s);
+
+// The standard observer's parameters (eye-model.md 6, "Observer keys"), and
+// the keys of the observer variants (docs: README "Observer variants").
 struct ObserverParams {
+  PsychometricShape model = PsychometricShape::kProbit;
+  // Share of scan presses that come late and land on the next scan
+  // position: the position that faded is passed as "clear" and the next scan
+  // trial is answered "faded" whatever it showed (a press pending when a
+  // trial of another task comes is lost).
+  double late_press_share = 0.0;
+  // A bias towards "the first is brighter" in brightness matches (the test
+  // dot is shown first: display/stimulus_layout.cpp), in ln units added to
+  // ln(B_test / B_reference).
+  double first_brighter_bias = 0.0;
   double lapse_rate = 0.02;
   double fatigue_per_min = 0.0;
   double pupil_judgment_sd_mm = 0.1;

@@ -165,6 +165,19 @@ Result<Region> parse_region(ConfigTable& t, const std::string& base_dir) {
 }
 
 Status parse_observer(ConfigTable& t, ObserverParams& o) {
+  auto model = t.string("model");
+  CATRA_TRY(model);
+  if (model.value()) {
+    const std::string& m = *model.value();
+    if (m == "probit") o.model = PsychometricShape::kProbit;
+    else if (m == "logistic") o.model = PsychometricShape::kLogistic;
+    else if (m == "weibull") o.model = PsychometricShape::kWeibull;
+    else return t.error("model", "unknown psychometric model \"" + m + "\" (known: probit, logistic, weibull)");
+  }
+  CATRA_TRY(read_number(t, "late_press_share", o.late_press_share, in_range(0.0, 1.0)));
+  CATRA_TRY(read_number(t, "first_brighter_bias", o.first_brighter_bias, [](double v) {
+    return std::abs(v) <= 1.0 ? std::string{} : "must be in [-1, 1] ln units (got " + format_number(v) + ")";
+  }));
   CATRA_TRY(read_number(t, "lapse_rate", o.lapse_rate, in_range(0.0, 1.0)));
   CATRA_TRY(read_number(t, "fatigue_per_min", o.fatigue_per_min, non_negative()));
   CATRA_TRY(read_number(t, "pupil_judgment_sd_mm", o.pupil_judgment_sd_mm, positive()));
@@ -187,6 +200,15 @@ Status parse_observer(ConfigTable& t, ObserverParams& o) {
 }
 
 }  // namespace
+
+const char* psychometric_shape_name(PsychometricShape s) {
+  switch (s) {
+    case PsychometricShape::kProbit: return "probit";
+    case PsychometricShape::kLogistic: return "logistic";
+    case PsychometricShape::kWeibull: return "weibull";
+  }
+  return "probit";
+}
 
 Result<Eye> parse_eye_toml(const std::string& text, const std::string& label, const std::string& base_dir) {
   auto parsed = parse_toml_text(text, label);

@@ -76,6 +76,11 @@ std::string eye_to_toml(const Eye& eye, const std::string& header) {
   if (!regions.empty()) t.insert("opacity", regions);
   const ObserverParams& o = eye.observer;
   toml::table ot;
+  // The variant keys only when they differ from the standard observer, so
+  // that a standard eye's TOML reads as the spec's.
+  if (o.model != PsychometricShape::kProbit) ot.insert("model", psychometric_shape_name(o.model));
+  if (o.late_press_share != 0.0) ot.insert("late_press_share", o.late_press_share);
+  if (o.first_brighter_bias != 0.0) ot.insert("first_brighter_bias", o.first_brighter_bias);
   ot.insert("lapse_rate", o.lapse_rate);
   ot.insert("fatigue_per_min", o.fatigue_per_min);
   ot.insert("pupil_judgment_sd_mm", o.pupil_judgment_sd_mm);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <boost/math/constants/constants.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <glm/geometric.hpp>
 
@@ -19,6 +20,27 @@ double Phi(double z) {
   if (z == -INFINITY) return 0.0;
   static const boost::math::normal_distribution<double> standard;
   return boost::math::cdf(standard, z);
+}
+
+// The psychometric function of a two-sided comparison (pupil, brightness) at
+// the probit's argument z (observers/eye.h, PsychometricShape).
+double comparison(PsychometricShape shape, double z) {
+  if (shape == PsychometricShape::kProbit) return Phi(z);
+  if (std::isnan(z)) return 0.5;
+  // Logistic of the same SD: scale sqrt(3) / pi.
+  const double kLogisticScale = boost::math::constants::pi<double>() / std::sqrt(3.0);
+  return 1.0 / (1.0 + std::exp(-kLogisticScale * z));
+}
+
+// P(faded) of a scan at relative loss delta.
+double fading(const ObserverParams& o, double delta) {
+  if (o.model != PsychometricShape::kWeibull) return comparison(o.model, (delta - o.fading_threshold) / o.fading_sd);
+  // A Weibull detection function with the probit's threshold (P = 1/2 at
+  // delta = theta) and its slope there.
+  if (!(delta > 0.0)) return 0.0;
+  const double ln2 = std::log(2.0);
+  const double k = 2.0 * o.fading_threshold / (ln2 * o.fading_sd * std::sqrt(2.0 * boost::math::constants::pi<double>()));
+  return 1.0 - std::exp(-ln2 * std::pow(delta / o.fading_threshold, k));
 }
 
 }  // namespace
@@ -66,7 +88,7 @@ ResponseModel StandardObserver::model(const Presented& pr) const {
       const double r = pr.stimulus.ring_radius_mm *
                            real_from_nominal_scale(eye_.cornea_to_lens_mm, eye_.axial_length_mm) +
                        glm::length(offset_mm_);
-      m.p_yes = Phi((eye_.pupil_radius_mm - r) / o.pupil_judgment_sd_mm);
+      m.p_yes = comparison(o.model, (eye_.pupil_radius_mm - r) / o.pupil_judgment_sd_mm);
       break;
     }
     case Task::kScan: {
@@ -75,7 +97,7 @@ ResponseModel StandardObserver::model(const Presented& pr) const {
           real_from_nominal_mm(pr.lens_xy_mm, eye_.cornea_to_lens_mm, eye_.axial_length_mm) + offset_mm_;
       const double delta = 1.0 - pupil_share(real, pr.beam_radius_mm) *
                                      foveal_share(footprint_at(pr.lens_xy_mm, pr.beam_radius_mm));
-      m.p_yes = Phi((delta - o.fading_threshold) / o.fading_sd);
+      m.p_yes = fading(o, delta);
       break;
     }
     case Task::kBrightness: {
@@ -86,8 +108,8 @@ ResponseModel StandardObserver::model(const Presented& pr) const {
       if (bi <= 0.0 && bj <= 0.0) z = 0.0;
       else if (bi <= 0.0) z = -INFINITY;
       else if (bj <= 0.0) z = INFINITY;
-      else z = std::log(bi / bj) / o.weber_fraction;
-      m.p_yes = Phi(z);
+      else z = (std::log(bi / bj) + o.first_brighter_bias) / o.weber_fraction;
+      m.p_yes = comparison(o.model, z);
       break;
     }
     case Task::kContrast: {
@@ -140,6 +162,7 @@ Response StandardObserver::respond(const Presented& pr, int trial_index) {
   const double u1 = answer.uniform();
   const double u2 = answer.uniform();
   const double u_pick = answer.uniform();
+  const double u_late = answer.uniform();  // drawn last: the earlier draws keep their values
   const bool lapse = u_lapse < current_lapse();
   const Stimulus& s = pr.stimulus;
   if (s.task == Task::kContrast) {
@@ -165,6 +188,17 @@ Response StandardObserver::respond(const Presented& pr, int trial_index) {
     }
   } else {
     r.yes = lapse ? (u_pick < 0.5) : (u1 < m.p_yes);
+  }
+  // Late scan presses (observers/eye.h, late_press_share): a press pending
+  // from the previous scan position answers this one "faded"; a press of
+  // this position may itself come late and pass it as "clear".
+  if (s.task == Task::kScan) {
+    const bool pressed_now = r.yes;
+    const bool late = pressed_now && u_late < o.late_press_share;
+    r.yes = pending_late_press_ || (pressed_now && !late);
+    pending_late_press_ = late;
+  } else {
+    pending_late_press_ = false;  // a press during another task's trial is lost
   }
 
   // An automatic scan position passed without a press costs the dwell time;

@@ -1,10 +1,13 @@
 // The standard simulated observer (eye-model.md section 6): an Eye plus the
 // decision model of a person answering the five tasks, with lapses, fatigue,
 // eye drift and realignment, the Stiles-Crawford effect, pupil clipping and
-// log-normal response times.
+// log-normal response times; and the variants unlike it that an eye file may
+// ask for (ObserverParams: psychometric shape, late scan presses, a bias
+// towards "first is brighter").
 //
 // Every draw of trial n comes from streams keyed by (seed, n), and the state
-// carried between trials (session time, eye offset, the last response time)
+// carried between trials (session time, eye offset, the last response time,
+// a pending late press)
 // follows from the trials alone, so re-answering a logged session's trials
 // rebuilds the observer exactly (how `--resume` works).
 #pragma once
@@ -64,6 +67,7 @@ class StandardObserver final : public Observer {
   double last_response_time_s_ = 0.0;
   glm::dvec2 offset_mm_{0.0, 0.0};
   int realignments_ = 0;
+  bool pending_late_press_ = false;  // a scan press that will land on the next scan position
   mutable std::map<std::tuple<double, double, double>, Footprint> footprint_cache_;
 };
 

@@ -436,6 +436,9 @@ void write_observer(std::ostringstream& out, const ObserverParams& o) {
   auto key = [&](const char* name, double v, double dv) {
     if (fmt(v, 5) != fmt(dv, 5)) keys << name << " = " << fmt(v, 5) << "\n";
   };
+  if (o.model != def.model) keys << "model = \"" << psychometric_shape_name(o.model) << "\"\n";
+  key("late_press_share", o.late_press_share, def.late_press_share);
+  key("first_brighter_bias", o.first_brighter_bias, def.first_brighter_bias);
   key("lapse_rate", o.lapse_rate, def.lapse_rate);
   key("fatigue_per_min", o.fatigue_per_min, def.fatigue_per_min);
   key("pupil_judgment_sd_mm", o.pupil_judgment_sd_mm, def.pupil_judgment_sd_mm);
@@ -487,7 +490,10 @@ CohortMember draw_member(const CohortSpec& spec, std::uint64_t seed, int index) 
   const double pupil_formula_mm = pupil_diameter_mm(spec.luminance_cd_m2, spec.field_area_deg2, m.age_years, 2);
   const double pupil_mm = pupil_formula_mm + spec.observer_spread * kPupilDiameterSdMm * rng.normal();
   const double pupil_radius_mm = std::clamp(0.5 * pupil_mm, 0.5, 4.5);  // the eye file's range
-  const ObserverParams observer = draw_observer(rng, m.age_years, spec.observer_spread);
+  ObserverParams observer = draw_observer(rng, m.age_years, spec.observer_spread);
+  observer.model = spec.observer_model;
+  observer.late_press_share = spec.late_press_share;
+  observer.first_brighter_bias = spec.first_brighter_bias;
   const std::vector<Draft> opacities = draw_opacities(rng, m.type);
   m.id = member_id(index, m.type);
 
@@ -624,6 +630,23 @@ Result<CohortSpec> parse_cohort(ConfigTable& table) {
   CATRA_TRY(read_checked(table, "observer_spread", spec.observer_spread, [](double x) { return x >= 0.0; },
                          "must be >= 0"));
   CATRA_TRY(read_checked(table, "density_scale", spec.density_scale, positive, "must be > 0"));
+  auto model = table.string("observer_model");
+  CATRA_TRY(model);
+  if (model.value()) {
+    const std::string& name = *model.value();
+    if (name == "probit") spec.observer_model = PsychometricShape::kProbit;
+    else if (name == "logistic") spec.observer_model = PsychometricShape::kLogistic;
+    else if (name == "weibull") spec.observer_model = PsychometricShape::kWeibull;
+    else return table.error("observer_model", "unknown psychometric model \"" + name + "\" (known: probit, logistic, weibull)");
+  }
+  CATRA_TRY(read_checked(table, "late_press_share", spec.late_press_share,
+                         [](double x) { return x >= 0.0 && x <= 1.0; }, "must be in [0, 1]"));
+  CATRA_TRY(read_checked(table, "first_brighter_bias", spec.first_brighter_bias,
+                         [](double x) { return std::abs(x) <= 1.0; }, "must be in [-1, 1] ln units"));
+  if (!spec.eye_files.empty() && (model.value() || table.has("late_press_share") || table.has("first_brighter_bias"))) {
+    return table.error("eye_files", "given eyes carry their own [observer]: set model, late_press_share and "
+                                    "first_brighter_bias in the eye files, not in the cohort");
+  }
   CATRA_TRY(table.finish());
   return spec;
 }

@@ -36,6 +36,13 @@ struct CohortSpec {
   // Density multiplier applied to every member's opacities' scatter and
   // absorption (1 = as drawn); the stability sweep of density uses it.
   double density_scale = 1.0;
+  // An observer variant given to every drawn member (observers/eye.h,
+  // ObserverParams): the psychometric shape, late scan presses, a bias
+  // towards "first is brighter". Applied after the draws, so a cohort with a
+  // variant has the same eyes and parameters as without it.
+  PsychometricShape observer_model = PsychometricShape::kProbit;
+  double late_press_share = 0.0;
+  double first_brighter_bias = 0.0;
   // Instead of drawing: these eye files are the cohort (the example eyes, a
   // clinic's own set). Paths as resolved when the study file was read.
   std::vector<std::string> eye_files;
@@ -43,7 +50,9 @@ struct CohortSpec {
 
 // Reads the [cohort] table of a study file (keys as in CohortSpec: size,
 // types = {nuclear = 0.3, ...}, age_years = [min, max], luminance_cd_m2,
-// field_area_deg2, observer_spread, density_scale); unknown keys are errors.
+// field_area_deg2, observer_spread, density_scale, observer_model =
+// "probit|logistic|weibull", late_press_share, first_brighter_bias); unknown
+// keys are errors.
 Result<CohortSpec> parse_cohort(ConfigTable& table);
 
 struct CohortMember {

@@ -14,6 +14,7 @@
 
 #include "engine/optics/geometry.h"
 #include "observers/eye.h"
+#include "observers/eye_toml.h"
 #include "observers/lens_field.h"
 #include "observers/standard_observer.h"
 
@@ -298,6 +299,132 @@ TEST(Observer, StilesCrawfordAndPupilClipping) {
   EXPECT_DOUBLE_EQ(obs.pupil_share({2.2, 0.0}, rb), 0.0);
 }
 
+// Observer variants (observers/eye.h): each rate against its own formula,
+// computed here.
+TEST_F(ObserverRates, LogisticVariantHasTheProbitsSdAndHeavierTails) {
+  Eye eye = eye_from(std::string(kEye) + "model = \"logistic\"\n");
+  StandardObserver obs(eye, proto_, 111);
+  std::vector<Config> configs;
+  const double scale = M_PI / std::sqrt(3.0);
+  for (glm::dvec2 xy : {glm::dvec2(-0.5, 0), glm::dvec2(0.3, 0), glm::dvec2(0.55, 0), glm::dvec2(1.0, 0)}) {
+    Presented p = dot(xy, Task::kScan);
+    const Footprint f = fp(p.lens_xy_mm);
+    const double delta = 1.0 - (f.T + f.S * kappa(f.Sigma_deg));
+    const double z = (delta - 0.3) / 0.08;
+    configs.push_back({p, binary(1.0 / (1.0 + std::exp(-scale * z)), lapse_)});
+  }
+  expect_rates(obs, configs, 3000);
+  // Two SDs out, the logistic says "faded" more often than the probit.
+  const double z = 2.0;
+  EXPECT_GT(1.0 - 1.0 / (1.0 + std::exp(-scale * z)), 1.0 - Phi(z));
+}
+
+TEST_F(ObserverRates, WeibullVariantScanKeepsThresholdAndSlope) {
+  Eye eye = eye_from(std::string(kEye) + "model = \"weibull\"\n");
+  StandardObserver obs(eye, proto_, 112);
+  std::vector<Config> configs;
+  const double k = 2.0 * 0.3 / (std::log(2.0) * 0.08 * std::sqrt(2.0 * M_PI));
+  for (glm::dvec2 xy : {glm::dvec2(-0.5, 0), glm::dvec2(0.3, 0), glm::dvec2(0.55, 0), glm::dvec2(1.0, 0)}) {
+    Presented p = dot(xy, Task::kScan);
+    const Footprint f = fp(p.lens_xy_mm);
+    const double delta = 1.0 - (f.T + f.S * kappa(f.Sigma_deg));
+    const double pw = delta > 0 ? 1.0 - std::exp(-std::log(2.0) * std::pow(delta / 0.3, k)) : 0.0;
+    configs.push_back({p, binary(pw, lapse_)});
+  }
+  expect_rates(obs, configs, 3000);
+  // At threshold 1/2, and the slope there is the probit's (a central difference).
+  auto weibull = [&](double d) { return 1.0 - std::exp(-std::log(2.0) * std::pow(d / 0.3, k)); };
+  EXPECT_NEAR(weibull(0.3), 0.5, 1e-12);
+  EXPECT_NEAR((weibull(0.3 + 1e-5) - weibull(0.3 - 1e-5)) / 2e-5, 1.0 / (0.08 * std::sqrt(2.0 * M_PI)), 1e-4);
+}
+
+TEST_F(ObserverRates, FirstBrighterBiasShiftsTheMatch) {
+  Eye eye = eye_from(std::string(kEye) + "first_brighter_bias = 0.06\n");
+  StandardObserver obs(eye, proto_, 113);
+  std::vector<Config> configs;
+  const glm::dvec2 test_xy(1.0, 0.2), ref_xy(-0.2, 1.0);  // both in the clear part
+  for (double ratio : {0.8, 0.9, 1.0, 1.1}) {
+    Presented p = dot(test_xy, Task::kBrightness);
+    p.stimulus.reference_cell = pixel_from_lens(proto_, ref_xy);
+    p.reference_lens_xy_mm = lens_from_pixel_mm(proto_, p.stimulus.reference_cell);
+    p.stimulus.luminance_rel = 1.0;
+    p.stimulus.reference_luminance_rel = ratio;
+    auto B = [&](glm::dvec2 xy, double L) {
+      const Footprint f = fp(xy);
+      return L * std::pow(10.0, -0.05 * glm::dot(xy, xy)) * (f.T + f.S * kappa(f.Sigma_deg));
+    };
+    const double z = (std::log(B(p.lens_xy_mm, 1.0) / B(p.reference_lens_xy_mm, ratio)) + 0.06) / 0.08;
+    configs.push_back({p, binary(Phi(z), lapse_)});
+  }
+  expect_rates(obs, configs, 3000);
+}
+
+TEST(Observer, LatePressesLandOnTheNextScanPosition) {
+  const Prototype proto = *builtin_prototype("phone");
+  // Opaque everywhere left of x = 0: a dot there always fades; no lapses.
+  const std::string base = R"(
+[optics]
+pupil_radius_mm = 2.0
+[[opacity]]
+shape = "polygon"
+points_mm = [[-9, -9], [0, -9], [0, 9], [-9, 9]]
+edge_mm = 0.01
+transmission = 0.05
+[observer]
+lapse_rate = 0.0
+)";
+  auto scan = [&](double x) {
+    Presented p;
+    p.stimulus.task = Task::kScan;
+    p.stimulus.cell = pixel_from_lens(proto, glm::dvec2(x, 0.0));
+    p.lens_xy_mm = lens_from_pixel_mm(proto, p.stimulus.cell);
+    p.beam_radius_mm = beam_radius_mm(proto);
+    p.stimulus.dwell_s = 0.5;
+    return p;
+  };
+  // Always late: the opaque position passes "clear" and the clear one after it is answered "faded".
+  StandardObserver late(eye_from(base + "late_press_share = 1.0\n"), proto, 5);
+  int k = 0;
+  EXPECT_FALSE(late.respond(scan(-1.0), k++).yes);
+  EXPECT_TRUE(late.respond(scan(1.0), k++).yes);
+  EXPECT_FALSE(late.respond(scan(1.2), k++).yes);
+  // A press pending when another task's trial comes is lost.
+  EXPECT_FALSE(late.respond(scan(-1.0), k++).yes);
+  Presented ring;
+  ring.stimulus.task = Task::kPupil;
+  ring.stimulus.ring_radius_mm = 1.0;
+  late.respond(ring, k++);
+  EXPECT_FALSE(late.respond(scan(1.0), k++).yes);
+  // At a share of 0.3, about 30% of the opaque positions are passed.
+  StandardObserver some(eye_from(base + "late_press_share = 0.3\n"), proto, 6);
+  int passed = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    passed += !some.respond(scan(-1.0), k++).yes;
+    some.respond(ring, k++);
+  }
+  const double se = std::sqrt(0.3 * 0.7 / n);
+  EXPECT_NEAR(static_cast<double>(passed) / n, 0.3, 4.0 * se);
+}
+
+TEST(Observer, VariantKeysAreCheckedAndRoundTrip) {
+  const std::string base = "[optics]\npupil_radius_mm = 2.0\n[observer]\n";
+  auto bad = parse_eye_toml(base + "model = \"gumbel\"\n", "v.toml", ".");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("model"), std::string::npos);
+  EXPECT_NE(bad.error().message.find("probit, logistic, weibull"), std::string::npos);
+  EXPECT_FALSE(parse_eye_toml(base + "late_press_share = 1.5\n", "v.toml", ".").ok());
+  EXPECT_FALSE(parse_eye_toml(base + "first_brighter_bias = 2\n", "v.toml", ".").ok());
+  auto good = parse_eye_toml(base + "model = \"weibull\"\nlate_press_share = 0.25\nfirst_brighter_bias = -0.05\n",
+                             "v.toml", ".");
+  ASSERT_TRUE(good.ok()) << good.error().message;
+  auto again = parse_eye_toml(eye_to_toml(good.value()), "again.toml", ".");
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->observer.model, PsychometricShape::kWeibull);
+  EXPECT_EQ(again->observer.late_press_share, 0.25);
+  EXPECT_EQ(again->observer.first_brighter_bias, -0.05);
+}
+
 TEST(Observer, DiskOverlapClosedForms) {
   EXPECT_NEAR(disk_overlap_area(1.0, 2.0, 0.5), M_PI, 1e-12);
   EXPECT_EQ(disk_overlap_area(1.0, 1.0, 2.0), 0.0);
@@ -307,7 +434,7 @@ TEST(Observer, DiskOverlapClosedForms) {
 
 TEST(Observer, ReplayRebuildsTheSameState) {
   const Prototype proto = *builtin_prototype("phone");
-  Eye eye = eye_from(std::string(kEye) + "drift_mm_per_sqrt_min = 0.1\nfatigue_per_min = 0.05\n");
+  Eye eye = eye_from(std::string(kEye) + "drift_mm_per_sqrt_min = 0.1\nfatigue_per_min = 0.05\nlate_press_share = 0.3\n");
   StandardObserver a(eye, proto, 11), b(eye, proto, 11);
   Presented p;
   p.stimulus.task = Task::kScan;

@@ -597,7 +597,10 @@ TEST(Cohort, ParseReadsEveryKey) {
       "luminance_cd_m2 = 50\n"
       "field_area_deg2 = 150.5\n"
       "observer_spread = 0.5\n"
-      "density_scale = 1.25\n");
+      "density_scale = 1.25\n"
+      "observer_model = \"logistic\"\n"
+      "late_press_share = 0.2\n"
+      "first_brighter_bias = 0.05\n");
   ASSERT_TRUE(r.ok()) << r.error().message;
   const CohortSpec& s = r.value();
   EXPECT_EQ(s.size, 12);
@@ -610,6 +613,9 @@ TEST(Cohort, ParseReadsEveryKey) {
   EXPECT_EQ(s.field_area_deg2, 150.5);
   EXPECT_EQ(s.observer_spread, 0.5);
   EXPECT_EQ(s.density_scale, 1.25);
+  EXPECT_EQ(s.observer_model, PsychometricShape::kLogistic);
+  EXPECT_EQ(s.late_press_share, 0.2);
+  EXPECT_EQ(s.first_brighter_bias, 0.05);
 
   // Absent keys keep CohortSpec's defaults; given types replace the default.
   auto d = parse_body("types = { scratch = 1 }\n");
@@ -642,6 +648,32 @@ TEST(Cohort, ParseRejectsEachBadKeyByName) {
   EXPECT_TRUE(rejects("observer_spread = -0.1\n", "cohort.observer_spread", "must be >= 0"));
   EXPECT_TRUE(rejects("density_scale = 0\n", "cohort.density_scale", "must be > 0"));
   EXPECT_TRUE(rejects("density_scale = inf\n", "cohort.density_scale", "must be > 0"));
+  EXPECT_TRUE(rejects("observer_model = \"gumbel\"\n", "cohort.observer_model", "known: probit, logistic, weibull"));
+  EXPECT_TRUE(rejects("late_press_share = 1.5\n", "cohort.late_press_share", "must be in [0, 1]"));
+  EXPECT_TRUE(rejects("first_brighter_bias = 3\n", "cohort.first_brighter_bias", "must be in [-1, 1]"));
+}
+
+TEST(Cohort, AnObserverVariantChangesOnlyTheVariantKeys) {
+  CohortSpec plain;
+  plain.size = 3;
+  plain.type_weights = {{CataractType::kCortical, 1.0}};
+  CohortSpec variant = plain;
+  variant.observer_model = PsychometricShape::kWeibull;
+  variant.late_press_share = 0.3;
+  variant.first_brighter_bias = 0.05;
+  const auto a = draw_cohort(plain, 1004), b = draw_cohort(variant, 1004);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(b[k].eye.observer.model, PsychometricShape::kWeibull);
+    EXPECT_EQ(b[k].eye.observer.late_press_share, 0.3);
+    EXPECT_EQ(b[k].eye.observer.first_brighter_bias, 0.05);
+    // Same eye and same drawn parameters otherwise.
+    EXPECT_EQ(a[k].eye.regions.size(), b[k].eye.regions.size());
+    EXPECT_EQ(a[k].eye.pupil_radius_mm, b[k].eye.pupil_radius_mm);
+    EXPECT_EQ(a[k].eye.observer.fading_threshold, b[k].eye.observer.fading_threshold);
+    EXPECT_EQ(a[k].eye.observer.lapse_rate, b[k].eye.observer.lapse_rate);
+    EXPECT_NE(b[k].eye_toml.find("model = \"weibull\""), std::string::npos);
+  }
 }
 
 }  // namespace
