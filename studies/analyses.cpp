@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -97,7 +98,8 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
            "opacity_dice", "area_error_mm2", "centroid_error_mm", "attenuation_mae", "attenuation_mae_opaque",
            "attenuation_coverage90", "beta_mae_opaque", "log_sigma_mae_opaque", "contrast_mae_opaque",
            "est_opacity_area_mm2", "est_mean_attenuation_opaque", "est_cataract_present", "true_opacity_area_mm2",
-           "true_cataract_present", "cannot_answer", "warnings", "est_cataract_outcome", "stop_reason"});
+           "true_cataract_present", "cannot_answer", "warnings", "est_cataract_outcome", "stop_reason",
+           "attenuation_coverage90_opaque", "opacities_true", "opacities_missed"});
   for (const json& r : res.results) {
     for (const json& c : r["checkpoints"]) {
       const json& s = c["score"];
@@ -115,13 +117,139 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
                Csv::num(c["estimate"]["opacity_area_mm2"]), Csv::num(c["estimate"]["mean_attenuation_opaque"]),
                c["estimate"]["cataract_present"].get<bool>() ? "1" : "0", Csv::num(r["truth"]["opacity_area_mm2"]),
                r["truth"]["cataract_present"].get<bool>() ? "1" : "0", cannot_answer(c) ? "1" : "0", warnings,
-               c["estimate"].value("cataract_outcome", std::string()), r.value("stop_reason", std::string())});
+               c["estimate"].value("cataract_outcome", std::string()), r.value("stop_reason", std::string()),
+               Csv::num(s.value("attenuation_coverage90_opaque", json())), Csv::num(s.value("opacities_true", json())),
+               Csv::num(s.value("opacities_missed", json()))});
     }
   }
   return csv.write(dir + "/sessions.csv", written);
 }
 
 // --- speed against accuracy ---------------------------------------------
+
+// The answers `r` needed to reach `target`'s final Dice and attenuation
+// error over the opaque cells: its first checkpoint by responses (or its
+// end) that is as good on both; infinity when it never was. Resolved to the
+// study's response budgets.
+double answers_to_reach(const json& r, const json& target) {
+  const json& t = final_checkpoint(target)["score"];
+  const double dice = t["opacity_dice"].get<double>();
+  const double att = get(t, "attenuation_mae_opaque");
+  auto good = [&](const json& c) {
+    const double a = get(c["score"], "attenuation_mae_opaque");
+    return c["score"]["opacity_dice"].get<double>() >= dice && (!std::isfinite(att) || (std::isfinite(a) && a <= att));
+  };
+  double best = std::numeric_limits<double>::infinity();
+  for (const json& c : r["checkpoints"]) {
+    if (c["kind"] == "minutes") continue;
+    if (good(c)) best = std::min(best, c["responses"].get<double>());
+  }
+  return best;
+}
+
+// The median of values some of which are infinite (never reached): NaN when
+// the median itself is one of them.
+double median_with_infinities(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double m = quantile_type7(v, 0.5);
+  return std::isfinite(m) ? m : std::nan("");
+}
+
+// Per arm, at each session's end: accuracy, calibration, the miss rate of
+// true opacities (engine/maps/score.h), false clears, and the speed ratio of
+// issue 11 against each other strategy on the same prototype: the median over
+// members with a cataract of (answers this arm needed to reach the other's
+// final Dice and attenuation error) / (the other's answers).
+Status speed_accuracy_final(const StudySpec& spec, const StudyResults& res, const std::string& dir,
+                            std::vector<std::string>* written, ordered_json& summary) {
+  Csv csv({"prototype_strategy", "sessions", "with_cataract", "responses_median", "minutes_median", "dice_median",
+           "attenuation_mae_opaque_median", "attenuation_coverage90_mean", "attenuation_coverage90_opaque_mean",
+           "opacities_true", "opacities_missed", "miss_rate", "false_clear", "false_clear_rate", "versus",
+           "answers_ratio_median", "answers_ratio_unreached"});
+  ordered_json js = ordered_json::array();
+  for (const auto& arm : arms(spec)) {
+    std::vector<const json*> mine;
+    for (const json& r : res.results) {
+      if (arm_matches(r, arm)) mine.push_back(&r);
+    }
+    if (mine.empty()) continue;
+    const std::string label = arm_label(arm, *mine.front());
+    std::vector<double> resp, mins, dice, att, cov, cov_op;
+    int with_cataract = 0, truth_n = 0, missed = 0, false_clear = 0;
+    for (const json* r : mine) {
+      const json& c = final_checkpoint(*r);
+      const json& sc = c["score"];
+      resp.push_back(c["responses"].get<double>());
+      mins.push_back(c["minutes"].get<double>());
+      cov.push_back(sc["attenuation_coverage90"].get<double>());
+      if (std::isfinite(get(sc, "attenuation_coverage90_opaque"))) cov_op.push_back(get(sc, "attenuation_coverage90_opaque"));
+      truth_n += sc.value("opacities_true", 0);
+      missed += sc.value("opacities_missed", 0);
+      if (!(*r)["truth"]["cataract_present"].get<bool>()) continue;
+      ++with_cataract;
+      dice.push_back(sc["opacity_dice"].get<double>());
+      if (std::isfinite(get(sc, "attenuation_mae_opaque"))) att.push_back(get(sc, "attenuation_mae_opaque"));
+      false_clear += c["estimate"].value("cataract_outcome", std::string()) == "clear";
+    }
+    auto med = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : summarise(v).median; };
+    auto mean = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : summarise(v).mean; };
+    const double miss_rate = truth_n ? static_cast<double>(missed) / truth_n : std::nan("");
+    const double fc_rate = with_cataract ? static_cast<double>(false_clear) / with_cataract : std::nan("");
+    ordered_json a{{"arm", label},
+                   {"sessions", mine.size()},
+                   {"with_cataract", with_cataract},
+                   {"responses_median", med(resp)},
+                   {"minutes_median", med(mins)},
+                   {"dice_median", med(dice)},
+                   {"attenuation_mae_opaque_median", med(att)},
+                   {"attenuation_coverage90_mean", mean(cov)},
+                   {"attenuation_coverage90_opaque_mean", mean(cov_op)},
+                   {"opacities_true", truth_n},
+                   {"opacities_missed", missed},
+                   {"miss_rate", miss_rate},
+                   {"false_clear", false_clear},
+                   {"false_clear_rate", fc_rate}};
+    auto row = [&](const std::string& versus, double ratio, int unreached) {
+      csv.add({label, std::to_string(mine.size()), std::to_string(with_cataract), Csv::num(med(resp)),
+               Csv::num(med(mins)), Csv::num(med(dice)), Csv::num(med(att)), Csv::num(mean(cov)),
+               Csv::num(mean(cov_op)), std::to_string(truth_n), std::to_string(missed), Csv::num(miss_rate),
+               std::to_string(false_clear), Csv::num(fc_rate), versus, Csv::num(ratio),
+               unreached < 0 ? "" : std::to_string(unreached)});
+    };
+    ordered_json ratios = ordered_json::object();
+    bool any_versus = false;
+    for (const auto& other : arms(spec)) {
+      if (other == arm || other.first != arm.first) continue;
+      std::vector<double> v;
+      int unreached = 0;
+      for (const json* r : mine) {
+        if (!(*r)["truth"]["cataract_present"].get<bool>()) continue;
+        for (const json& o : res.results) {
+          if (!arm_matches(o, other) || o["member"] != (*r)["member"] || o["repetition"] != (*r)["repetition"] ||
+              o["prototype"] != (*r)["prototype"] || o["sweep_value"] != (*r)["sweep_value"]) {
+            continue;
+          }
+          const double n = answers_to_reach(*r, o) / std::max(1.0, final_checkpoint(o)["responses"].get<double>());
+          unreached += !std::isfinite(n);
+          v.push_back(n);
+        }
+      }
+      if (v.empty()) continue;
+      const double ratio = median_with_infinities(v);
+      ratios[other.second] = ordered_json{{"answers_ratio_median", std::isfinite(ratio) ? ordered_json(ratio) : ordered_json(nullptr)},
+                                          {"members", v.size()},
+                                          {"unreached", unreached}};
+      row(other.second, ratio, unreached);
+      any_versus = true;
+    }
+    if (!any_versus) row("", std::nan(""), -1);
+    a["versus"] = ratios;
+    js.push_back(a);
+  }
+  summary["speed_accuracy_final"] = js;
+  return csv.write(dir + "/speed_accuracy_final.csv", written);
+}
 
 Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                       std::vector<std::string>* written, ordered_json& summary) {
@@ -193,6 +321,7 @@ Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std:
   }
   CATRA_TRY(csv.write(dir + "/speed_accuracy.csv", written));
   summary["speed_accuracy"] = js;
+  CATRA_TRY(speed_accuracy_final(spec, res, dir, written, summary));
   auto chart = [&](const char* base, const char* title, const char* xl, const char* yl, Series Curves::*which, bool unit_y) -> Status {
     Chart c;
     c.title = std::string(title) + " - " + spec.name;

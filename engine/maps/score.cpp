@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -38,7 +39,9 @@ Score score_maps(const MapSet& est, const MapSet& truth, const ScoreOptions& opt
     by_cell[key] = &c;
   }
 
-  int both = 0, n_est = 0, n_truth = 0, covered = 0;
+  int both = 0, n_est = 0, n_truth = 0, covered = 0, covered_opaque = 0;
+  // Truly opaque scored cells, and whether each is estimated opaque: for the miss count.
+  std::map<Cell, bool> opaque_found;
   Mean mae, mae_opaque, beta, lsigma, contrast;
   for (const CellMaps& t : truth.cells) {
     const Cell key{static_cast<int>(std::lround(t.xy_mm.x / truth.pitch_mm)),
@@ -55,7 +58,12 @@ Score score_maps(const MapSet& est, const MapSet& truth, const ScoreOptions& opt
     const Estimate a_est = (e && e->attenuation) ? *e->attenuation : Estimate{0.0, 0.0};
     mae.add(std::abs(a_est.mean - a_true));
     if (truly) mae_opaque.add(std::abs(a_est.mean - a_true));
-    covered += std::abs(a_est.mean - a_true) <= 1.645 * a_est.sd;
+    const bool holds = std::abs(a_est.mean - a_true) <= 1.645 * a_est.sd;
+    covered += holds;
+    if (truly) {
+      covered_opaque += holds;
+      opaque_found[key] = est_opaque;
+    }
     ++s.scored_cells;
 
     if (!truly || !e) continue;
@@ -75,6 +83,29 @@ Score score_maps(const MapSet& est, const MapSet& truth, const ScoreOptions& opt
   s.attenuation_mae = mae.value().value_or(0.0);
   s.attenuation_mae_opaque = mae_opaque.value();
   s.attenuation_coverage90 = s.scored_cells ? static_cast<double>(covered) / s.scored_cells : 0.0;
+  if (n_truth > 0) s.attenuation_coverage90_opaque = static_cast<double>(covered_opaque) / n_truth;
+  // True opacities: 4-connected components of the truly opaque cells.
+  std::map<Cell, bool> seen;
+  for (const auto& [start, found_unused] : opaque_found) {
+    if (seen.count(start)) continue;
+    int size = 0;
+    bool found = false;
+    std::vector<Cell> stack{start};
+    seen[start] = true;
+    while (!stack.empty()) {
+      const Cell c = stack.back();
+      stack.pop_back();
+      ++size;
+      found = found || opaque_found.at(c);
+      for (const Cell d : {Cell{c.i + 1, c.j}, Cell{c.i - 1, c.j}, Cell{c.i, c.j + 1}, Cell{c.i, c.j - 1}}) {
+        if (opaque_found.count(d) && !seen.count(d)) seen[d] = true, stack.push_back(d);
+      }
+    }
+    if (size >= options.min_opacity_cells) {
+      ++s.opacities_true;
+      s.opacities_missed += !found;
+    }
+  }
   s.beta_mae_opaque = beta.value();
   s.log_sigma_mae_opaque = lsigma.value();
   s.contrast_mae_opaque = contrast.value();
@@ -99,6 +130,9 @@ nlohmann::ordered_json score_to_json(const Score& s) {
   j["attenuation_mae"] = s.attenuation_mae;
   opt("attenuation_mae_opaque", s.attenuation_mae_opaque);
   j["attenuation_coverage90"] = s.attenuation_coverage90;
+  opt("attenuation_coverage90_opaque", s.attenuation_coverage90_opaque);
+  j["opacities_true"] = s.opacities_true;
+  j["opacities_missed"] = s.opacities_missed;
   opt("beta_mae_opaque", s.beta_mae_opaque);
   opt("log_sigma_mae_opaque", s.log_sigma_mae_opaque);
   opt("contrast_mae_opaque", s.contrast_mae_opaque);

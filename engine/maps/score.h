@@ -15,6 +15,9 @@ struct ScoreOptions {
   // and contrast metrics. The truth file does not carry the person's fovea
   // radius; the standard observer's default is used unless told otherwise.
   double fovea_radius_deg = 2.5;
+  // The smallest true opacity the miss count counts, in cells (issue 11:
+  // "connected opaque regions of 3 cells or more").
+  int min_opacity_cells = 3;
 };
 
 struct Score {
@@ -25,6 +28,14 @@ struct Score {
   double attenuation_mae = 0.0;
   std::optional<double> attenuation_mae_opaque;  // absent with no truly opaque cell
   double attenuation_coverage90 = 0.0;
+  // catra's additions to session-output.md's table (README, "Scoring"):
+  // coverage over the truly opaque cells, and the miss count of issue 11:
+  // true opacities are 4-connected sets of truly opaque scored cells of at
+  // least `min_opacity_cells`; one is missed when none of its cells is
+  // estimated opaque.
+  std::optional<double> attenuation_coverage90_opaque;
+  int opacities_true = 0;
+  int opacities_missed = 0;
   std::optional<double> beta_mae_opaque;
   std::optional<double> log_sigma_mae_opaque;
   std::optional<double> contrast_mae_opaque;

@@ -146,6 +146,64 @@ TEST(Analyses, KnownAnswers) {
               1.96 * std::sqrt(2.0) * std::sqrt(0.125), 1e-6);
 }
 
+TEST(Analyses, FinalTableMissRateAndSpeedRatio) {
+  StudySpec spec;
+  spec.name = "final";
+  spec.prototypes = {"phone"};
+  spec.strategies = {"paper", "bayes"};
+  spec.budget_responses = {50, 100, 200};
+  spec.analyses = {Analysis::kSpeedAccuracy};
+  StudyResults res;
+  auto with = [](json c, double att, int truth_n, int missed, double cov_op, const char* outcome) {
+    c["score"]["attenuation_mae_opaque"] = att;
+    c["score"]["opacities_true"] = truth_n;
+    c["score"]["opacities_missed"] = missed;
+    c["score"]["attenuation_coverage90_opaque"] = cov_op;
+    c["estimate"]["cataract_outcome"] = outcome;
+    return c;
+  };
+  int job = 0;
+  // Three people with a cataract. The paper ends at 400 answers with Dice 0.8 and error 0.1.
+  // Bayes reaches both at 50 (person 0: ratio 50/400), at 200 (person 1: 200/400 = 0.5),
+  // and never (person 2: Dice 0.7 at its end): median of {0.125, 0.5, inf} = 0.5.
+  const double bayes_dice[3][3] = {{0.85, 0.9, 0.9}, {0.5, 0.7, 0.8}, {0.5, 0.6, 0.7}};
+  for (int k = 0; k < 3; ++k) {
+    json paper = record(job++, "sick" + std::to_string(k), 0, true,
+                        {with(checkpoint("responses", 50, 0.1, 1, true), 0.5, 2, 2, 0.0, "present"),
+                         with(checkpoint("final", 400, 0.8, 1, true), 0.1, 2, 0, 0.5, "present")});
+    paper["checkpoints"][1]["responses"] = 400;
+    res.results.push_back(paper);
+    std::vector<json> cps;
+    for (int b = 0; b < 3; ++b) {
+      cps.push_back(with(checkpoint("responses", 50 << b, bayes_dice[k][b], 1, true), 0.1, 2, 0, 0.9, "present"));
+    }
+    // Person 2's bayes misses one of its two opacities and calls the eye clear.
+    cps.push_back(with(checkpoint("final", 200, bayes_dice[k][2], 1, k != 2), 0.1, 2, k == 2 ? 1 : 0, 0.9,
+                       k == 2 ? "clear" : "present"));
+    json bayes = record(job++, "sick" + std::to_string(k), 0, true, cps);
+    bayes["strategy"] = "bayes";
+    res.results.push_back(bayes);
+  }
+  const std::string dir = test::temp_dir("analyses-final");
+  std::vector<std::string> written;
+  json summary;
+  ASSERT_TRUE(write_analyses(spec, res, dir, &written, &summary).ok());
+  const std::string f = dir + "/speed_accuracy_final.csv";
+  EXPECT_NEAR(num(cell(f, {"phone / bayes"}, "answers_ratio_median")), 0.5, 1e-12);
+  EXPECT_EQ(cell(f, {"phone / bayes"}, "answers_ratio_unreached"), "1");
+  EXPECT_EQ(cell(f, {"phone / bayes"}, "versus"), "paper");
+  // Six true opacities, one missed; one of three cataracts called clear.
+  EXPECT_EQ(cell(f, {"phone / bayes"}, "opacities_true"), "6");
+  EXPECT_NEAR(num(cell(f, {"phone / bayes"}, "miss_rate")), 1.0 / 6.0, 1e-8);  // the CSV keeps 8 digits
+  EXPECT_NEAR(num(cell(f, {"phone / bayes"}, "false_clear_rate")), 1.0 / 3.0, 1e-8);
+  EXPECT_NEAR(num(cell(f, {"phone / bayes"}, "attenuation_coverage90_opaque_mean")), 0.9, 1e-12);
+  // The paper against bayes: bayes's final Dice (0.9, 0.8, 0.7) and error 0.1
+  // are reached by the paper only at its end on persons 1 and 2 (Dice 0.8 >= 0.8, 0.7):
+  // ratios 400/200 = 2 twice, person 0 never: median 2.
+  EXPECT_NEAR(num(cell(f, {"phone / paper"}, "answers_ratio_median")), 2.0, 1e-12);
+  EXPECT_NEAR(summary["speed_accuracy_final"][1]["versus"]["paper"]["answers_ratio_median"].get<double>(), 0.5, 1e-12);
+}
+
 TEST(Analyses, StabilityCountsSessionsThatCouldNotAnswer) {
   StudySpec spec;
   spec.name = "sweep";

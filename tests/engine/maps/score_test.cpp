@@ -57,6 +57,32 @@ TEST(Score, MetricsOfTheSpecTable) {
   EXPECT_FALSE(s.beta_mae_opaque.has_value());
 }
 
+TEST(Score, OpacitiesMissedCountsConnectedRegionsWithNoCellFound) {
+  MapSet truth = base(2.0);
+  MapSet est = base(2.0);
+  // Three true opacities: an L of 4 cells (found at one cell), a bar of 3
+  // (missed), a pair of 2 (below the 3-cell size: not counted); diagonal
+  // neighbours are not connected.
+  for (auto [i, j] : {std::pair{0, 0}, {1, 0}, {2, 0}, {2, 1}}) truth.cells.push_back(cell(i, j, 1, 0.5));
+  for (auto [i, j] : {std::pair{5, 5}, {5, 6}, {5, 7}}) truth.cells.push_back(cell(i, j, 1, 0.4));
+  for (auto [i, j] : {std::pair{8, 0}, {9, 1}, {9, 2}}) truth.cells.push_back(cell(i, j, 1, 0.3));
+  truth.cells.push_back(cell(3, 3, 0, 0.0));
+  for (const CellMaps& t : truth.cells) est.cells.push_back(cell(t.cell.i, t.cell.j, 0.0, 0.0, 0.01));
+  est.cells[2] = cell(2, 0, 0.8, 0.45, 0.1);  // one cell of the L found, its attenuation covered
+  const Score s = score_maps(est, truth);
+  EXPECT_EQ(s.opacities_true, 2);  // the L and the bar; (8,0) alone and the (9,1)-(9,2) pair are too small
+  EXPECT_EQ(s.opacities_missed, 1);
+  // Coverage over the 10 truly opaque cells: only the found one holds its truth.
+  ASSERT_TRUE(s.attenuation_coverage90_opaque.has_value());
+  EXPECT_DOUBLE_EQ(*s.attenuation_coverage90_opaque, 0.1);
+  ScoreOptions two;
+  two.min_opacity_cells = 2;
+  EXPECT_EQ(score_maps(est, truth, two).opacities_true, 3);
+  EXPECT_EQ(score_maps(est, truth, two).opacities_missed, 2);
+  // No truly opaque cell: no coverage over them.
+  EXPECT_FALSE(score_maps(est, base(2.0)).attenuation_coverage90_opaque.has_value());
+}
+
 TEST(Score, EmptyOpacitiesAgree) {
   MapSet truth = base(2.0);
   truth.cells = {cell(0, 0, 0, 0.0)};
