@@ -68,6 +68,12 @@ constexpr double kMaxMissProbability = 0.05;
 // Once an opacity is believed present, nothing is worth asking below one
 // cell's worth of uncertainty every 50 s of the person's time.
 constexpr double kMinScorePerSDecided = 0.02;
+// The most latent nodes of a field (the constructor widens the node stride
+// to keep under it): what keeps the planner's p95 under 20 ms and the miss
+// rule's Cholesky under 100 ms (catra_bayes_bench).
+constexpr double kMaxNodes = 1300.0;
+// Answers without progress after which the miss rule gives up (plan()).
+constexpr int kMissStallAnswers = 250;
 
 double inv_normal(double p) { return boost::math::quantile(boost::math::normal(), p); }
 
@@ -151,6 +157,7 @@ struct BayesModel::Impl {
   std::set<Cell> halo_wide;
   Candidate::Kind last_kind = Candidate::kField;
   bool trace = false;  // CATRA_BAYES_TRACE set: one line per question on stderr
+  bool trace_risk = false;  // CATRA_BAYES_TRACE=2: also the nodes of highest miss risk at each check
   int field_trials = 0;
   // The last "nothing left unfound" check (plan()): at which answer, and its P.
 
@@ -357,6 +364,9 @@ struct BayesModel::Impl {
     double p_exists = 0.0, p_missed = 0.0;
     std::vector<double> miss_risk;
   };
+  // Standard normals of the Monte Carlo: one row per inside node, 256 draws.
+  Eigen::MatrixXd mc_normals;
+  Eigen::MatrixXf mc_normals_f;  // the same in single precision
   Exceedance exceedance_h1(const std::vector<bool>& called_opaque) const {
     Exceedance e;
     e.miss_risk.assign(nodes.size(), 0.0);
@@ -375,22 +385,33 @@ struct BayesModel::Impl {
       if (node_inside[n]) in.push_back(n);
     }
     const int k = static_cast<int>(in.size());
+    const int kDraws = static_cast<int>(mc_normals.cols());
     Eigen::MatrixXd cov(k, k);
     Eigen::VectorXd mean(k);
     for (int a = 0; a < k; ++a) {
       mean[a] = g.mean()[in[a]];
       for (int b = 0; b < k; ++b) cov(a, b) = g.covariance()(in[a], in[b]);
     }
-    cov.diagonal().array() += 1e-9;
-    Eigen::LLT<Eigen::MatrixXd> llt(cov);
-    if (llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(nodes.size(), 0.0)};
-    Rng rng(opts.seed, static_cast<std::uint64_t>(field_trials), RngComponent::kStrategy);
-    constexpr int kDraws = 256;
-    Eigen::MatrixXd z(k, kDraws);
-    for (int d = 0; d < kDraws; ++d) {
-      for (int a = 0; a < k; ++a) z(a, d) = rng.normal();
+    // In single precision (half the time of the Cholesky and the product,
+    // the two costs left; a draw needs no more digits), in double where the
+    // rounding makes the matrix lose definiteness.
+    // The same standard normals at every check (drawn once, the
+    // constructor): common random numbers, so that p_missed moves with the
+    // answers and not with the draws (the stall rule reads its trend).
+    Eigen::MatrixXd f;
+    {
+      Eigen::MatrixXf cov_f = cov.cast<float>();
+      cov_f.diagonal().array() += 1e-6f * static_cast<float>(cov.diagonal().mean());
+      Eigen::LLT<Eigen::MatrixXf> llt_f(cov_f);
+      if (llt_f.info() == Eigen::Success) {
+        f = (llt_f.matrixL() * mc_normals_f).cast<double>();
+      } else {
+        cov.diagonal().array() += 1e-9;
+        Eigen::LLT<Eigen::MatrixXd> llt(cov);
+        if (llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(nodes.size(), 0.0)};
+        f = llt.matrixL() * mc_normals;  // one triangular matrix product for all draws
+      }
     }
-    const Eigen::MatrixXd f = llt.matrixL() * z;  // one triangular matrix product for all draws
     int hits = 0, missed = 0;
     std::vector<double> risk(nodes.size(), 0.0);
     std::vector<int> label(nodes.size()), stack, component;
@@ -432,6 +453,10 @@ struct BayesModel::Impl {
   int exceedance_at = -1;
   Exceedance exceedance_now;
   double p_missed = 1.0;
+  // The lowest p_missed so far (by a 20% step) and the answer it came at:
+  // the stall rule reads how long it has not fallen.
+  double best_p_missed = 1.0;
+  int best_p_missed_at = 0;
 
   // Per-node statistics of one field.
   struct NodeStats {
@@ -486,11 +511,25 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   m.pupil = pupil_radius_mm;
   m.quest = &quest;
   m.trace = std::getenv("CATRA_BAYES_TRACE") != nullptr;
+  m.trace_risk = m.trace && std::string(std::getenv("CATRA_BAYES_TRACE")) == "2";
   m.pitch = scan_pitch_mm(prototype);
   m.beam = beam_radius_mm(prototype, 0);
   // Nodes no finer than about the phone's pitch: finer lattices (the DLP's
   // 47 um) interpolate between nodes; the maps need no more.
   m.stride = std::max(1, static_cast<int>(std::ceil(0.13 / m.pitch - 1e-9)));
+  // And no more than kMaxNodes nodes: a field's update is O(nodes^2) and the
+  // miss rule's Cholesky O(nodes^3), so a dilated pupil (4 mm on the phone:
+  // 2,600 cells; a stride-1 lattice up to about 2.6 mm) is modelled on every
+  // other cell (0.28 mm, still finer than the smallest opacity the miss rule
+  // protects, a 0.3 mm spoke).
+  {
+    const double R0 = std::max(0.3, pupil_radius_mm.mean);
+    auto node_count = [&](int s) {
+      const double r = R0 + 1.5 * s * m.pitch;
+      return 3.14159265358979 * r * r / (s * m.pitch * s * m.pitch);
+    };
+    while (node_count(m.stride) > kMaxNodes) ++m.stride;
+  }
   m.cells_per_node = static_cast<double>(m.stride * m.stride);
   m.link.probit = options.bayes_prior != "stationary";
   m.update_method = options.bayes_inference == "linearised" ? planner::Update::kLinearised : planner::Update::kQuadrature;
@@ -507,6 +546,17 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
   }
   const int M = static_cast<int>(m.nodes.size());
   m.neighbours.resize(M);
+  {
+    int inside = 0;
+    for (int n = 0; n < M; ++n) inside += m.node_inside[n];
+    constexpr int kDraws = 256;
+    m.mc_normals.resize(inside, kDraws);
+    Rng rng(options.seed, 0, RngComponent::kStrategy);
+    for (int d = 0; d < kDraws; ++d) {
+      for (int a = 0; a < inside; ++a) m.mc_normals(a, d) = rng.normal();
+    }
+    m.mc_normals_f = m.mc_normals.cast<float>();
+  }
   for (int n = 0; n < M; ++n) {
     for (const Cell d : {Cell{m.stride, 0}, Cell{-m.stride, 0}, Cell{0, m.stride}, Cell{0, -m.stride}}) {
       auto it = m.node_index.find(Cell{m.nodes[n].i + d.i, m.nodes[n].j + d.j});
@@ -661,13 +711,27 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   bool absent = pi1 + pi2 <= 0.05;
   // Once the field itself looks clear, the Monte Carlo P(some cell opaque | H1)
   // decides (every 25th answer: it costs a Cholesky of each field, and the
-  // time to choose a question is a goal; p95 stays clear of it).
+  // time to choose a question is a goal; p95 stays clear of it, and the
+  // normal draws are made once, in the constructor: measured on the phone,
+  // 14 ms of the 40 per field).
   if (m.field_trials % 25 == 0 && m.exceedance_at != m.field_trials) {
     m.exceedance_now = m.exceedance_h1(called_opaque);
     m.exceedance_at = m.field_trials;
     bool all_opaque = true;
     for (int n = 0; n < M; ++n) all_opaque = all_opaque && (!m.node_inside[n] || called_opaque[n]);
     m.p_missed = pi1 * m.exceedance_now.p_missed + (all_opaque ? 0.0 : pi2);
+    if (m.p_missed < 0.8 * m.best_p_missed) m.best_p_missed = m.p_missed, m.best_p_missed_at = m.field_trials;
+    if (m.trace_risk) {
+      std::vector<std::pair<double, int>> top;
+      for (int n = 0; n < M; ++n) top.emplace_back(-m.exceedance_now.miss_risk[n], n);
+      std::sort(top.begin(), top.end());
+      std::fprintf(stderr, "risk:");
+      for (int k = 0; k < 8 && k < M; ++k) {
+        const int n = top[k].second;
+        std::fprintf(stderr, " (%d,%d r=%.2f risk=%.3f sd=%.2f m=%.2f)", m.nodes[n].i, m.nodes[n].j, glm::length(m.node_xy[n]), -top[k].first, std::sqrt(sp.v[n]), sp.m[n]);
+      }
+      std::fprintf(stderr, "\n");
+    }
   }
   const bool fresh = m.exceedance_at == m.field_trials;
   if (!absent && p_cat < 0.05 && e_opaque < 3.0 && fresh) absent = pi2 + pi1 * m.exceedance_now.p_exists <= 0.05;
@@ -886,6 +950,19 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     }
   }
 
+  // The miss rule stalls where the answers cannot settle a region near the
+  // criterion: measured, a central haze of 0.14 +- 0.05 whose level rested
+  // on the person's Stiles-Crawford rho (drawn 2.6 prior SDs out) held
+  // P(missed) at 0.15-0.3 for 2,000 answers, and on the tuning study
+  // tune-small-opacities-bright 12 of 30 sessions end by this rule. When
+  // P(missed) has not fallen by a fifth in kMissStallAnswers answers and
+  // nothing else is left to do, the session ends and says so (fill(): a
+  // warning with the probability; the outcome is still read from P).
+  const bool stalled = miss_blocks && m.exceedance_at >= 0 && m.field_trials - m.best_p_missed_at >= kMissStallAnswers;
+  if (stalled && (targets_met || best.score < kMinScorePerSDecided)) {
+    stop_reason_ = "unfound-opacity risk no longer falls";
+    return std::nullopt;
+  }
   if (targets_met && p_cat >= 0.95 && nothing_unfound()) {
     stop_reason_ = "targets met";
     return std::nullopt;
@@ -993,6 +1070,13 @@ void BayesModel::fill(MapSet& out) const {
         "no clear reference region: " + std::to_string(100 * opaque / out.cells.size()) +
         "% of the lens is opaque, so brightness matches fix attenuation only relative to the clearest cells; its "
         "absolute level rests on the scan answers (see the SDs)");
+  }
+  if (m.exceedance_at >= 0 && m.p_missed > kMaxMissProbability) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f", m.p_missed);
+    out.summary.warnings.push_back(std::string("P(an opacity lies where the maps say clear) = ") + buf +
+                                   " at the last check: the answers could not rule it out (a region near the "
+                                   "criterion, or one whose level rests on the person's own parameters); retest or refer");
   }
   const int wide = static_cast<int>(m.halo_wide.size());
   if (wide > 0) {

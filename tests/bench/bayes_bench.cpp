@@ -3,7 +3,10 @@
 // over a session on e2-nuclear: the phone lattice (about 700 cells) and the
 // DLP lattice (about 5,000 cells, 600 latent nodes). Reported as counters:
 // mean, p95 and max milliseconds per choice, and the responses timed.
-// Issue 5's goals: p95 <= 20 ms (phone), <= 100 ms (DLP).
+// Issue 5's goals: p95 <= 20 ms (phone), <= 100 ms (DLP); issue 11's: on
+// the phone p95 <= 20 ms and max <= 100 ms at every pupil up to a dilated
+// 4 mm radius (about 2,600 cells), so the phone also runs with the eye's
+// pupil set to 2.6 mm (the largest on a one-cell lattice), 3.2 and 4 mm.
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -18,13 +21,15 @@
 namespace catra {
 namespace {
 
-void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const char* eye_path, int max_responses) {
+void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const char* eye_path, int max_responses,
+                          double pupil_radius_mm) {
   const Prototype p = *builtin_prototype(prototype);
   auto eye = load_eye_file(eye_path);
   if (!eye.ok()) {
     state.SkipWithError(eye.error().message.c_str());
     return;
   }
+  if (pupil_radius_mm > 0.0) eye.value().pupil_radius_mm = pupil_radius_mm;
   std::vector<double> ms;
   for (auto _ : state) {
     SessionOptions o;
@@ -54,9 +59,15 @@ void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const 
   state.counters["responses"] = static_cast<double>(ms.size());
 }
 
-BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400)
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 0.0)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_BayesNextQuestion, dlp_mask, "dlp_mask", CATRA_EYES_DIR "/e2-nuclear.toml", 200)
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_2_6mm, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 2.6)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_3_2mm, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 3.2)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_4mm, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 4.0)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, dlp_mask, "dlp_mask", CATRA_EYES_DIR "/e2-nuclear.toml", 200, 0.0)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -63,13 +63,19 @@ int count(const BayesRun& r, Task task) {
 }
 
 TEST(BayesStrategy, ReachesThePapersAccuracyInAQuarterOfItsResponses) {
-  // README table (seed 1): paper on e2-nuclear / phone needs 1783 responses
-  // for Dice 0.921 and attenuation error 0.053 over the opacity.
+  // The paper's method alongside, same eye, prototype and seed: bayes needs
+  // at most a quarter of its responses for at least its Dice and at most its
+  // attenuation error over the opacity (issue 11's goal, on an example eye:
+  // in-sample).
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions po = bayes_options(proto);
+  po.strategy = "paper";
+  const BayesRun p = run("e2-nuclear", "phone", po);
   const BayesRun b = run("e2-nuclear", "phone");
   EXPECT_EQ(b.maps.strategy, "bayes");
-  EXPECT_LE(static_cast<int>(b.trials.size()), 1783 / 4);
-  EXPECT_GE(b.score.opacity_dice, 0.921);
-  EXPECT_LE(*b.score.attenuation_mae_opaque, 0.053);
+  EXPECT_LE(b.trials.size(), p.trials.size() / 4);
+  EXPECT_GE(b.score.opacity_dice, p.score.opacity_dice);
+  EXPECT_LE(*b.score.attenuation_mae_opaque, *p.score.attenuation_mae_opaque);
   // Calibrated: the 90% intervals hold the truth in 85-95% of cells (+-5%).
   EXPECT_GT(b.score.attenuation_coverage90, 0.80);
   EXPECT_LT(b.score.attenuation_coverage90, 1.0);
