@@ -628,9 +628,21 @@ BayesModel::~BayesModel() = default;
 double BayesModel::p_cataract() const {
   // P(cataract_present) = P(H1) P(some cell inside the pupil opaque | H1),
   // the second by Monte Carlo over the H1 field (fixed seed: deterministic).
+  // P(some cell opaque | H1) is at least the largest single cell's
+  // P(opaque) (the length scales averaged by evidence, as the stopping rules
+  // read it): the larger of the two is reported, so that the reported P and
+  // the outcome agree with the rule that stopped the session (measured on
+  // the retired screening evaluation, seed 1013: 11 of the 55 screenings
+  // that stopped "present" on the single-cell bound then reported "refer"
+  // from the equal-weight Monte Carlo alone).
   const Impl& m = *impl_;
   const auto pr = m.model_probs();
-  return pr.h2 + pr.h1 * m.p_exists_h1();
+  const auto st = m.node_stats_averaged();
+  double p_max = 0.0;
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+    if (m.node_inside[n]) p_max = std::max(p_max, st.p[n]);
+  }
+  return std::clamp(pr.h2 + pr.h1 * std::max(m.p_exists_h1(), p_max), 0.0, 1.0);
 }
 
 void BayesModel::tell(const Trial& trial) {
