@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include <boost/math/constants/constants.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/special_functions/owens_t.hpp>
 #include <glm/geometric.hpp>
@@ -69,8 +70,9 @@ constexpr double kMaxMissProbability = 0.05;
 // cell's worth of uncertainty every 50 s of the person's time.
 constexpr double kMinScorePerSDecided = 0.02;
 // The most latent nodes of a field (the constructor widens the node stride
-// to keep under it): what keeps the planner's p95 under 20 ms and the miss
-// rule's Cholesky under 100 ms (catra_bayes_bench).
+// to keep under it): what keeps the planner's p95 under 20 ms at every pupil
+// (catra_bayes_bench; its maximum, the miss rule's Monte Carlo, is 118 ms at
+// 804 nodes, above the 100 ms goal).
 constexpr double kMaxNodes = 1300.0;
 // Answers without progress after which the miss rule gives up (plan()).
 constexpr int kMissStallAnswers = 250;
@@ -345,8 +347,9 @@ struct BayesModel::Impl {
   }
 
   // Two probabilities under H1 from the same 256 draws of each field's
-  // belief over the nodes inside the pupil (Cholesky; a stream keyed by the
-  // number of answers, so deterministic):
+  // belief over the nodes inside the pupil (Cholesky; the same standard
+  // normals, drawn once from the session's seed, at every check, so
+  // deterministic):
   //  - p_exists: some node has a >= crit (cataract_present under H1);
   //  - p_missed: the draw has an opacity (a 4-connected set of nodes above
   //    crit) of at least kMinOpacityCells cells none of whose nodes the map
@@ -526,7 +529,7 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
     const double R0 = std::max(0.3, pupil_radius_mm.mean);
     auto node_count = [&](int s) {
       const double r = R0 + 1.5 * s * m.pitch;
-      return 3.14159265358979 * r * r / (s * m.pitch * s * m.pitch);
+      return boost::math::constants::pi<double>() * r * r / (s * m.pitch * s * m.pitch);
     };
     while (node_count(m.stride) > kMaxNodes) ++m.stride;
   }

@@ -55,12 +55,14 @@
 // per second once an opacity is believed present (and nothing is left
 // unfound: P(an opacity of 3 cells where the maps say clear) <= 5%, Monte
 // Carlo every 25th answer; until then, with the targets met, the planner only
-// searches), when no opacity is believed at 95% (a healthy eye), in
-// screening mode once cataract_present is decided either way at 95%, and
-// otherwise once every requested map meets its target.
+// searches; when that probability has not fallen by a fifth in 250 answers
+// the session ends with a warning stating it), when no opacity is believed
+// at 95% (a healthy eye), in screening mode once cataract_present is decided
+// either way at 95%, and otherwise once every requested map meets its target.
 //
 // CATRA_BAYES_TRACE=1 in the environment prints one line per question on
-// stderr (P(H1), the evidences, the targets' state, the question chosen).
+// stderr (P(H1), the evidences, the targets' state, the question chosen);
+// CATRA_BAYES_TRACE=2 also the nodes of highest miss risk at each check.
 #pragma once
 
 #include <map>
