@@ -66,6 +66,9 @@ struct Region {
 //    logistic.
 enum class PsychometricShape { kProbit, kLogistic, kWeibull };
 const char* psychometric_shape_name(PsychometricShape s);
+// The shape of a name ("probit", "logistic", "weibull"); none for another.
+std::optional<PsychometricShape> psychometric_shape_from_name(const std::string& name);
+inline constexpr const char* kPsychometricShapeNames = "probit, logistic, weibull";
 
 // The standard observer's parameters (eye-model.md 6, "Observer keys"), and
 // the keys of the observer variants (docs: README "Observer variants").

@@ -168,11 +168,12 @@ Status parse_observer(ConfigTable& t, ObserverParams& o) {
   auto model = t.string("model");
   CATRA_TRY(model);
   if (model.value()) {
-    const std::string& m = *model.value();
-    if (m == "probit") o.model = PsychometricShape::kProbit;
-    else if (m == "logistic") o.model = PsychometricShape::kLogistic;
-    else if (m == "weibull") o.model = PsychometricShape::kWeibull;
-    else return t.error("model", "unknown psychometric model \"" + m + "\" (known: probit, logistic, weibull)");
+    const auto shape = psychometric_shape_from_name(*model.value());
+    if (!shape) {
+      return t.error("model", "unknown psychometric model \"" + *model.value() + "\" (known: " +
+                                  kPsychometricShapeNames + ")");
+    }
+    o.model = *shape;
   }
   CATRA_TRY(read_number(t, "late_press_share", o.late_press_share, in_range(0.0, 1.0)));
   CATRA_TRY(read_number(t, "first_brighter_bias", o.first_brighter_bias, [](double v) {
@@ -208,6 +209,13 @@ const char* psychometric_shape_name(PsychometricShape s) {
     case PsychometricShape::kWeibull: return "weibull";
   }
   return "probit";
+}
+
+std::optional<PsychometricShape> psychometric_shape_from_name(const std::string& name) {
+  for (PsychometricShape s : {PsychometricShape::kProbit, PsychometricShape::kLogistic, PsychometricShape::kWeibull}) {
+    if (name == psychometric_shape_name(s)) return s;
+  }
+  return std::nullopt;
 }
 
 Result<Eye> parse_eye_toml(const std::string& text, const std::string& label, const std::string& base_dir) {

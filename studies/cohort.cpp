@@ -633,11 +633,12 @@ Result<CohortSpec> parse_cohort(ConfigTable& table) {
   auto model = table.string("observer_model");
   CATRA_TRY(model);
   if (model.value()) {
-    const std::string& name = *model.value();
-    if (name == "probit") spec.observer_model = PsychometricShape::kProbit;
-    else if (name == "logistic") spec.observer_model = PsychometricShape::kLogistic;
-    else if (name == "weibull") spec.observer_model = PsychometricShape::kWeibull;
-    else return table.error("observer_model", "unknown psychometric model \"" + name + "\" (known: probit, logistic, weibull)");
+    const auto shape = psychometric_shape_from_name(*model.value());
+    if (!shape) {
+      return table.error("observer_model", "unknown psychometric model \"" + *model.value() + "\" (known: " +
+                                               kPsychometricShapeNames + ")");
+    }
+    spec.observer_model = *shape;
   }
   CATRA_TRY(read_checked(table, "late_press_share", spec.late_press_share,
                          [](double x) { return x >= 0.0 && x <= 1.0; }, "must be in [0, 1]"));

@@ -381,7 +381,13 @@ struct BayesModel::Impl {
     }
     return e;
   }
-  double p_exists_h1() const { return exceedance_h1(std::vector<bool>(nodes.size(), true)).p_exists; }
+  // p_exists does not depend on which nodes are called opaque, and the draws
+  // use the same normals at every check: when plan() has just run the check
+  // on these fields, its value is this one exactly.
+  double p_exists_h1() const {
+    if (exceedance_at >= 0 && exceedance_at == field_trials) return exceedance_now.p_exists;
+    return exceedance_h1(std::vector<bool>(nodes.size(), true)).p_exists;
+  }
   Exceedance exceedance(const GaussianField& g, const std::vector<bool>& called_opaque) const {
     std::vector<int> in;
     for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {

@@ -95,6 +95,20 @@ class ObserverRates : public ::testing::Test {
   }
   // T + S kappa and beta, Sigma at a nominal position (default eye: real = nominal).
   Footprint fp(glm::dvec2 xy) { return footprint_means(eye_, xy, beam_radius_mm(proto_)); }
+  // A brightness match of the test at full white against the reference at `ratio`.
+  Presented match(glm::dvec2 test_xy, glm::dvec2 ref_xy, double ratio) {
+    Presented p = dot(test_xy, Task::kBrightness);
+    p.stimulus.reference_cell = pixel_from_lens(proto_, ref_xy);
+    p.reference_lens_xy_mm = lens_from_pixel_mm(proto_, p.stimulus.reference_cell);
+    p.stimulus.luminance_rel = 1.0;
+    p.stimulus.reference_luminance_rel = ratio;
+    return p;
+  }
+  // B = L eta(r) (T + S kappa) of section 6, with rho = 0.05 (phi = 1 here).
+  double perceived(glm::dvec2 xy, double L) {
+    const Footprint f = fp(xy);
+    return L * std::pow(10.0, -0.05 * glm::dot(xy, xy)) * (f.T + f.S * kappa(f.Sigma_deg));
+  }
 };
 
 TEST_F(ObserverRates, Pupil) {
@@ -130,17 +144,8 @@ TEST_F(ObserverRates, BrightnessMatchSeesStilesCrawfordInFull) {
   std::vector<Config> configs;
   const glm::dvec2 test_xy(-0.6, 0.2), ref_xy(1.5, -0.4);
   for (double ratio : {0.4, 0.5, 0.6, 0.7, 0.9}) {
-    Presented p = dot(test_xy, Task::kBrightness);
-    p.stimulus.reference_cell = pixel_from_lens(proto_, ref_xy);
-    p.reference_lens_xy_mm = lens_from_pixel_mm(proto_, p.stimulus.reference_cell);
-    p.stimulus.luminance_rel = 1.0;
-    p.stimulus.reference_luminance_rel = ratio;
-    auto B = [&](glm::dvec2 xy, double L) {
-      const Footprint f = fp(xy);
-      const double r2 = glm::dot(xy, xy);
-      return L * std::pow(10.0, -0.05 * r2) * (f.T + f.S * kappa(f.Sigma_deg));  // phi = 1 here
-    };
-    const double z = std::log(B(p.lens_xy_mm, 1.0) / B(p.reference_lens_xy_mm, ratio)) / 0.08;
+    const Presented p = match(test_xy, ref_xy, ratio);
+    const double z = std::log(perceived(p.lens_xy_mm, 1.0) / perceived(p.reference_lens_xy_mm, ratio)) / 0.08;
     configs.push_back({p, binary(Phi(z), lapse_)});
   }
   expect_rates(obs, configs, 3000);
@@ -344,16 +349,9 @@ TEST_F(ObserverRates, FirstBrighterBiasShiftsTheMatch) {
   std::vector<Config> configs;
   const glm::dvec2 test_xy(1.0, 0.2), ref_xy(-0.2, 1.0);  // both in the clear part
   for (double ratio : {0.8, 0.9, 1.0, 1.1}) {
-    Presented p = dot(test_xy, Task::kBrightness);
-    p.stimulus.reference_cell = pixel_from_lens(proto_, ref_xy);
-    p.reference_lens_xy_mm = lens_from_pixel_mm(proto_, p.stimulus.reference_cell);
-    p.stimulus.luminance_rel = 1.0;
-    p.stimulus.reference_luminance_rel = ratio;
-    auto B = [&](glm::dvec2 xy, double L) {
-      const Footprint f = fp(xy);
-      return L * std::pow(10.0, -0.05 * glm::dot(xy, xy)) * (f.T + f.S * kappa(f.Sigma_deg));
-    };
-    const double z = (std::log(B(p.lens_xy_mm, 1.0) / B(p.reference_lens_xy_mm, ratio)) + 0.06) / 0.08;
+    const Presented p = match(test_xy, ref_xy, ratio);
+    const double z =
+        (std::log(perceived(p.lens_xy_mm, 1.0) / perceived(p.reference_lens_xy_mm, ratio)) + 0.06) / 0.08;
     configs.push_back({p, binary(Phi(z), lapse_)});
   }
   expect_rates(obs, configs, 3000);
