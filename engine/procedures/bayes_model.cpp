@@ -71,8 +71,8 @@ constexpr double kMaxMissProbability = 0.05;
 constexpr double kMinScorePerSDecided = 0.02;
 // The most latent nodes of a field (the constructor widens the node stride
 // to keep under it): what keeps the planner's p95 under 20 ms at every pupil
-// (catra_bayes_bench; its maximum, the miss rule's Monte Carlo, is 118 ms at
-// 804 nodes, above the 100 ms goal).
+// (catra_bayes_bench; its maximum is an answer with the miss rule's Monte
+// Carlo, 73 ms at 804 nodes).
 constexpr double kMaxNodes = 1300.0;
 // Answers without progress after which the miss rule gives up (plan()).
 constexpr int kMissStallAnswers = 250;
@@ -388,18 +388,38 @@ struct BayesModel::Impl {
     if (exceedance_at >= 0 && exceedance_at == field_trials) return exceedance_now.p_exists;
     return exceedance_h1(std::vector<bool>(nodes.size(), true)).p_exists;
   }
-  Exceedance exceedance(const GaussianField& g, const std::vector<bool>& called_opaque) const {
+  // The Monte Carlo's matrices, kept from check to check: a fresh 3.6 MB
+  // matrix is fresh pages from the system, and faulting them in cost more
+  // than the Cholesky itself (measured on the phone at 673 inside nodes: a
+  // check of the three fields 137 ms with fresh buffers, 35 ms reused).
+  struct MonteCarloWorkspace {
+    Eigen::MatrixXd cov;
+    Eigen::MatrixXf cov_f;
+    Eigen::LLT<Eigen::MatrixXf> llt_f;
+    Eigen::LLT<Eigen::MatrixXd> llt;
+    Eigen::MatrixXf draws_f;
+    Eigen::MatrixXd draws;
+    Eigen::VectorXd mean;
     std::vector<int> in;
+  };
+  mutable MonteCarloWorkspace mc;
+  Exceedance exceedance(const GaussianField& g, const std::vector<bool>& called_opaque) const {
+    std::vector<int>& in = mc.in;
+    in.clear();
     for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
       if (node_inside[n]) in.push_back(n);
     }
     const int k = static_cast<int>(in.size());
     const int kDraws = static_cast<int>(mc_normals.cols());
-    Eigen::MatrixXd cov(k, k);
-    Eigen::VectorXd mean(k);
-    for (int a = 0; a < k; ++a) {
-      mean[a] = g.mean()[in[a]];
-      for (int b = 0; b < k; ++b) cov(a, b) = g.covariance()(in[a], in[b]);
+    Eigen::MatrixXd& cov = mc.cov;
+    Eigen::VectorXd& mean = mc.mean;
+    cov.resize(k, k);
+    mean.resize(k);
+    // Column by column: Eigen stores columns contiguously.
+    for (int b = 0; b < k; ++b) {
+      mean[b] = g.mean()[in[b]];
+      const auto col = g.covariance().col(in[b]);
+      for (int a = 0; a < k; ++a) cov(a, b) = col[in[a]];
     }
     // In single precision (half the time of the Cholesky and the product,
     // the two costs left; a draw needs no more digits), in double where the
@@ -407,26 +427,32 @@ struct BayesModel::Impl {
     // The same standard normals at every check (drawn once, the
     // constructor): common random numbers, so that p_missed moves with the
     // answers and not with the draws (the stall rule reads its trend).
-    Eigen::MatrixXd f;
+    bool single = false;
     {
-      Eigen::MatrixXf cov_f = cov.cast<float>();
-      cov_f.diagonal().array() += 1e-6f * static_cast<float>(cov.diagonal().mean());
-      Eigen::LLT<Eigen::MatrixXf> llt_f(cov_f);
-      if (llt_f.info() == Eigen::Success) {
-        f = (llt_f.matrixL() * mc_normals_f).cast<double>();
+      mc.cov_f = cov.cast<float>();
+      mc.cov_f.diagonal().array() += 1e-6f * static_cast<float>(cov.diagonal().mean());
+      mc.llt_f.compute(mc.cov_f);
+      if (mc.llt_f.info() == Eigen::Success) {
+        mc.draws_f.noalias() = mc.llt_f.matrixL() * mc_normals_f;
+        single = true;
       } else {
         cov.diagonal().array() += 1e-9;
-        Eigen::LLT<Eigen::MatrixXd> llt(cov);
-        if (llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(nodes.size(), 0.0)};
-        f = llt.matrixL() * mc_normals;  // one triangular matrix product for all draws
+        mc.llt.compute(cov);
+        if (mc.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(nodes.size(), 0.0)};
+        mc.draws.noalias() = mc.llt.matrixL() * mc_normals;  // one triangular matrix product for all draws
       }
     }
     int hits = 0, missed = 0;
     std::vector<double> risk(nodes.size(), 0.0);
     std::vector<int> label(nodes.size()), stack, component;
+    std::vector<double> draw(k);
     for (int d = 0; d < kDraws; ++d) {
-      const Eigen::VectorXd draw = f.col(d) + mean;
-      hits += draw.maxCoeff() >= f_crit;
+      double top = -std::numeric_limits<double>::infinity();
+      for (int a = 0; a < k; ++a) {
+        draw[a] = (single ? static_cast<double>(mc.draws_f(a, d)) : mc.draws(a, d)) + mean[a];
+        top = std::max(top, draw[a]);
+      }
+      hits += top >= f_crit;
       // Flood fill the excursions above crit over the inside nodes.
       std::fill(label.begin(), label.end(), 0);
       for (int a = 0; a < k; ++a) label[in[a]] = draw[a] >= f_crit && node_reachable[in[a]] ? -1 : 0;

@@ -6,7 +6,8 @@
 // Issue 5's goals: p95 <= 20 ms (phone), <= 100 ms (DLP); issue 11's: on
 // the phone p95 <= 20 ms and max <= 100 ms at every pupil up to a dilated
 // 4 mm radius (about 2,600 cells), so the phone also runs with the eye's
-// pupil set to 2.6 mm (the largest on a one-cell lattice), 3.2 and 4 mm.
+// pupil set to 2.6, 3.2 and 4 mm (nodes on every other cell: more than
+// 1,300 nodes on a one-cell lattice).
 #include <algorithm>
 #include <chrono>
 #include <vector>
