@@ -37,8 +37,8 @@ struct ScreenArgs {
   std::string strategy = "bayes";
   double max_minutes = 0.0;
   std::string targets;
-  std::string bayes_prior = "sparse";
-  std::string bayes_inference = "quadrature";
+  BayesPrior bayes_prior = BayesPrior::kSparse;
+  BayesInference bayes_inference = BayesInference::kQuadrature;
   std::uint64_t seed = 1;
   std::string out;
   std::string resume;
@@ -168,10 +168,10 @@ int run_screen(const ScreenArgs& a) {
     if (a.max_responses > 0) options.max_responses = a.max_responses;
     options.screen = a.screen;
     if (a.max_minutes > 0.0) options.max_minutes = a.max_minutes;
-    options.bayes_prior = a.bayes_prior;
-    options.bayes_inference = a.bayes_inference;
+    options.bayes.prior = a.bayes_prior;
+    options.bayes.inference = a.bayes_inference;
     if (!a.targets.empty()) {
-      if (Status s = parse_targets(a.targets, options); !s.ok()) return bad_input(s.error().message);
+      if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return bad_input(s.error().message);
     }
     options.scan_points = a.scan_points;
     options.scan_dwell_s = a.scan_dwell_s;
@@ -334,8 +334,15 @@ CommandRun add_screen_command(CLI::App& app) {
                   "bayes: stop once every map meets its target, e.g. opacity=0.05,attenuation=0.05,psf_beta=0.05,"
                   "psf_log_sigma=0.15,contrast=0.02 (opacity: expected misclassified cells per opaque cell; the "
                   "others: posterior SD)");
-  cmd->add_option("--bayes-prior", a->bayes_prior, "bayes: sparse (clear lens, occasional blobs) | stationary")->capture_default_str();
-  cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")->capture_default_str();
+  // Typed at the edge: CLI11 maps the names onto the enums and refuses others.
+  cmd->add_option("--bayes-prior", a->bayes_prior, "bayes: sparse (clear lens, occasional blobs) | stationary")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, BayesPrior>{{"sparse", BayesPrior::kSparse}, {"stationary", BayesPrior::kStationary}}))
+      ->default_str("sparse");
+  cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, BayesInference>{
+          {"quadrature", BayesInference::kQuadrature}, {"linearised", BayesInference::kLinearised}}))
+      ->default_str("quadrature");
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--display", a->display,

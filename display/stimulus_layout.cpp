@@ -246,6 +246,7 @@ Presented StimulusLayout::shown_with(const Stimulus& s, const std::vector<std::p
       o.contrast = 1.0 - near_curve_.luminance_rel(letter);
       o.n_orientations = s.n_orientations;
       o.orientation = letter == near_curve_.max_code() ? 0 : s.orientation;
+      o.contrast_target = s.contrast_target;  // what it measures, not what is drawn: passed on
       break;
     }
     case Task::kPsf: {

@@ -22,6 +22,13 @@ struct Cell {
   friend auto operator<=>(const Cell&, const Cell&) = default;
 };
 
+// contrast: whose threshold a trial measures. The clear lens's C0 (the
+// paper's section 3.3, shown through a clear cell) or the cell's own; logged
+// with the trial, so that reading an answer back (tell(), a resumed session)
+// needs nothing the strategy remembers from planning it. kUnstated: a log
+// written before catra recorded it.
+enum class ContrastTarget { kUnstated, kCell, kClearLens };
+
 struct Stimulus {
   Task task = Task::kScan;
 
@@ -47,6 +54,7 @@ struct Stimulus {
   double contrast = 0.0;
   int orientation = 0;
   int n_orientations = 4;
+  ContrastTarget contrast_target = ContrastTarget::kUnstated;
 
   // psf: the model pattern beta' g(sigma') + (1 - beta') box (the paper's Eq. 3).
   double model_beta = 0.0;

@@ -17,7 +17,7 @@
 //    the cohort's median opacity over a typical pupil), plus a common offset
 //    (a uniform cataract) and rho as one more latent dimension. The "stationary"
 //    prior (a = f, Gaussian around a mild mean) is the comparison the issue
-//    asks for; `SessionOptions::bayes_prior` selects it.
+//    asks for; `BayesOptions::prior` selects it.
 //  - Hyperparameters: three H1 fields with Matern length scales 0.5, 1 and
 //    2 mm run side by side; each carries its model evidence (the product of
 //    its answers' predictive probabilities) and the maps and stopping rules
@@ -31,7 +31,7 @@
 //    dimensions of every field); the
 //    pupil radius comes first from its own QUEST+ posterior and enters as phi.
 //  - Inference: assumed density filtering with exact projected quadrature
-//    (planner/gaussian_field.h); `bayes_inference = linearised` is the
+//    (planner/gaussian_field.h); `BayesInference::kLinearised` is the
 //    extended-Kalman alternative it was compared with (README).
 //
 // The planner scores every question it could ask now: a single-pixel scan and
@@ -59,6 +59,13 @@
 // the session ends with a warning stating it), when no opacity is believed
 // at 95% (a healthy eye), in screening mode once cataract_present is decided
 // either way at 95%, and otherwise once every requested map meets its target.
+//
+// Where each part lives: the model in bayes_lens_model.h (link in
+// bayes_link.h), the candidates in bayes_candidates.h, the acquisition
+// functions in planner/acquisition/look_ahead.h, the miss check in
+// bayes_miss_check.h, the stopping rules in bayes_stopping.h, and the planner
+// that puts them together (and the dual LCD's PSF and contrast
+// measurements) in bayes_model.h.
 //
 // CATRA_BAYES_TRACE=1 in the environment prints one line per question on
 // stderr (P(H1), the evidences, the targets' state, the question chosen);

@@ -235,6 +235,7 @@ std::optional<Stimulus> PaperStrategy::next() {
     case Phase::kContrastCells: {
       s.task = Task::kContrast;
       s.cell = phase_ == Phase::kContrastReference ? (reference_ ? *reference_ : Cell{0, 0}) : wide_cells_[work_pos_];
+      s.contrast_target = phase_ == Phase::kContrastReference ? ContrastTarget::kClearLens : ContrastTarget::kCell;
       s.contrast = contrast_->contrast();
       s.n_orientations = options_.contrast_orientations;
       Rng rng(options_.seed, static_cast<std::uint64_t>(trials_told_), RngComponent::kStrategy);

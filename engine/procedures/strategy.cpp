@@ -55,21 +55,40 @@ Status SessionOptions::validate(const Prototype& p) const {
   if (!(scan_dwell_s > 0.0)) return Error{"--scan-dwell: must be > 0 seconds"};
   if (contrast_orientations < 2) return Error{"contrast orientations: must be >= 2"};
   if (max_minutes && !(*max_minutes > 0.0)) return Error{"--max-minutes: must be > 0"};
-  if (bayes_prior != "sparse" && bayes_prior != "stationary") {
-    return Error{"--bayes-prior: must be sparse or stationary (got \"" + bayes_prior + "\")"};
-  }
-  if (bayes_inference != "quadrature" && bayes_inference != "linearised") {
-    return Error{"--bayes-inference: must be quadrature or linearised (got \"" + bayes_inference + "\")"};
-  }
+  CATRA_TRY(bayes.validate());
+  return {};
+}
+
+const char* bayes_prior_name(BayesPrior prior) { return prior == BayesPrior::kSparse ? "sparse" : "stationary"; }
+
+const char* bayes_inference_name(BayesInference inference) {
+  return inference == BayesInference::kQuadrature ? "quadrature" : "linearised";
+}
+
+Result<BayesPrior> parse_bayes_prior(const std::string& name) {
+  if (name == "sparse") return BayesPrior::kSparse;
+  if (name == "stationary") return BayesPrior::kStationary;
+  return Error{"bayes prior: must be sparse or stationary (got \"" + name + "\")"};
+}
+
+Result<BayesInference> parse_bayes_inference(const std::string& name) {
+  if (name == "quadrature") return BayesInference::kQuadrature;
+  if (name == "linearised") return BayesInference::kLinearised;
+  return Error{"bayes inference: must be quadrature or linearised (got \"" + name + "\")"};
+}
+
+Status BayesOptions::validate() const {
   for (const auto& [name, v] : {std::pair<const char*, double>{"opacity", target_misclassified_share},
                                 {"attenuation", target_attenuation_sd}, {"psf_beta", target_beta_sd},
                                 {"psf_log_sigma", target_log_sigma_sd}, {"contrast", target_contrast_sd}}) {
-    if (!(v > 0.0 && v < 1.0)) return Error{std::string("--targets: ") + name + " must be in (0, 1) (got " + format_number(v) + ")"};
+    if (!(v > 0.0 && v < 1.0)) {
+      return Error{std::string("bayes target ") + name + ": must be in (0, 1) (got " + format_number(v) + ")"};
+    }
   }
   return {};
 }
 
-Status parse_targets(const std::string& list, SessionOptions& o) {
+Status parse_targets(const std::string& list, BayesOptions& o) {
   std::stringstream in(list);
   std::string item;
   while (std::getline(in, item, ',')) {

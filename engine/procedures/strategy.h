@@ -27,6 +27,33 @@ Result<std::set<MapKind>> parse_map_kinds(const std::string& list);
 // The maps a prototype can measure.
 std::set<MapKind> measurable_maps(const Prototype& prototype);
 
+// Strategy bayes's own options (bayes_strategy.h), typed: their names are
+// parsed at the edges (the command line, the session log, a study file).
+enum class BayesPrior { kSparse, kStationary };
+enum class BayesInference { kQuadrature, kLinearised };
+const char* bayes_prior_name(BayesPrior prior);
+const char* bayes_inference_name(BayesInference inference);
+// An Error names the field and the known values.
+Result<BayesPrior> parse_bayes_prior(const std::string& name);
+Result<BayesInference> parse_bayes_inference(const std::string& name);
+
+struct BayesOptions {
+  // The H1 prior: "sparse" (a = Phi(f), clear lens with occasional
+  // excursions) or "stationary" (a = f, Gaussian around a mild mean).
+  BayesPrior prior = BayesPrior::kSparse;
+  // The update: exact projected quadrature or the linearised (EKF) one.
+  BayesInference inference = BayesInference::kQuadrature;
+  // The target uncertainty of each map, at which the session stops.
+  double target_misclassified_share = 0.15;  // expected misclassified cells / expected opaque cells
+  double target_attenuation_sd = 0.05;       // RMS posterior SD over the opacity
+  double target_beta_sd = 0.05;
+  double target_log_sigma_sd = 0.15;
+  double target_contrast_sd = 0.02;
+
+  // Targets in (0, 1); the message names the target.
+  Status validate() const;
+};
+
 struct SessionOptions {
   std::string strategy = "bayes";
   std::uint64_t seed = 1;
@@ -40,16 +67,7 @@ struct SessionOptions {
   int contrast_orientations = 4;
   std::optional<double> max_minutes;      // simulated session-time budget
 
-  // Strategy bayes (bayes_strategy.h): the prior ("sparse" | "stationary"),
-  // the update ("quadrature" | "linearised") and the target uncertainty of
-  // each map, at which the session stops.
-  std::string bayes_prior = "sparse";
-  std::string bayes_inference = "quadrature";
-  double target_misclassified_share = 0.15;  // expected misclassified cells / expected opaque cells
-  double target_attenuation_sd = 0.05;       // RMS posterior SD over the opacity
-  double target_beta_sd = 0.05;
-  double target_log_sigma_sd = 0.15;
-  double target_contrast_sd = 0.02;
+  BayesOptions bayes;  // strategy bayes only
 
   // Checks ranges; messages name the option.
   Status validate(const Prototype& prototype) const;
@@ -69,7 +87,7 @@ class Strategy {
 
 // Parses "opacity=0.05,attenuation=0.05,psf_beta=..,psf_log_sigma=..,contrast=.." into the
 // bayes targets of `options`; an Error names the bad entry.
-Status parse_targets(const std::string& list, SessionOptions& options);
+Status parse_targets(const std::string& list, BayesOptions& options);
 
 // The registry: one entry per strategy.
 std::vector<std::string> strategy_names();

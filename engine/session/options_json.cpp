@@ -17,11 +17,12 @@ nlohmann::ordered_json options_to_json(const SessionOptions& o) {
   j["slow_scan_dwell_s"] = o.slow_scan_dwell_s;
   j["contrast_orientations"] = o.contrast_orientations;
   j["max_minutes"] = o.max_minutes ? nlohmann::ordered_json(*o.max_minutes) : nlohmann::ordered_json(nullptr);
-  j["bayes_prior"] = o.bayes_prior;
-  j["bayes_inference"] = o.bayes_inference;
-  j["targets"] = {{"opacity", o.target_misclassified_share}, {"attenuation", o.target_attenuation_sd},
-                  {"psf_beta", o.target_beta_sd}, {"psf_log_sigma", o.target_log_sigma_sd},
-                  {"contrast", o.target_contrast_sd}};
+  j["bayes_prior"] = bayes_prior_name(o.bayes.prior);
+  j["bayes_inference"] = bayes_inference_name(o.bayes.inference);
+  const BayesOptions& b = o.bayes;
+  j["targets"] = {{"opacity", b.target_misclassified_share}, {"attenuation", b.target_attenuation_sd},
+                  {"psf_beta", b.target_beta_sd}, {"psf_log_sigma", b.target_log_sigma_sd},
+                  {"contrast", b.target_contrast_sd}};
   return j;
 }
 
@@ -45,15 +46,23 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
   o.contrast_orientations = j.at("contrast_orientations").get<int>();
   // Logs written before strategy bayes lack these keys: the defaults then.
   if (j.contains("max_minutes") && !j.at("max_minutes").is_null()) o.max_minutes = j.at("max_minutes").get<double>();
-  if (j.contains("bayes_prior")) o.bayes_prior = j.at("bayes_prior").get<std::string>();
-  if (j.contains("bayes_inference")) o.bayes_inference = j.at("bayes_inference").get<std::string>();
+  if (j.contains("bayes_prior")) {
+    auto prior = parse_bayes_prior(j.at("bayes_prior").get<std::string>());
+    if (!prior.ok()) return Error{"session log: options: " + prior.error().message};
+    o.bayes.prior = prior.value();
+  }
+  if (j.contains("bayes_inference")) {
+    auto inference = parse_bayes_inference(j.at("bayes_inference").get<std::string>());
+    if (!inference.ok()) return Error{"session log: options: " + inference.error().message};
+    o.bayes.inference = inference.value();
+  }
   if (j.contains("targets")) {
     const auto& t = j.at("targets");
-    o.target_misclassified_share = t.at("opacity").get<double>();
-    o.target_attenuation_sd = t.at("attenuation").get<double>();
-    o.target_beta_sd = t.at("psf_beta").get<double>();
-    o.target_log_sigma_sd = t.at("psf_log_sigma").get<double>();
-    o.target_contrast_sd = t.at("contrast").get<double>();
+    o.bayes.target_misclassified_share = t.at("opacity").get<double>();
+    o.bayes.target_attenuation_sd = t.at("attenuation").get<double>();
+    o.bayes.target_beta_sd = t.at("psf_beta").get<double>();
+    o.bayes.target_log_sigma_sd = t.at("psf_log_sigma").get<double>();
+    o.bayes.target_contrast_sd = t.at("contrast").get<double>();
   }
   return o;
 } catch (const nlohmann::json::exception& e) {

@@ -30,6 +30,9 @@ ordered_json stimulus_to_json(const Stimulus& s) {
       j["contrast"] = s.contrast;
       j["orientation"] = s.orientation;
       j["n_orientations"] = s.n_orientations;
+      if (s.contrast_target != ContrastTarget::kUnstated) {
+        j["contrast_target"] = s.contrast_target == ContrastTarget::kClearLens ? "clear_lens" : "cell";
+      }
       break;
     case Task::kPsf:
       j["cell"] = {s.cell.i, s.cell.j};
@@ -93,6 +96,12 @@ Result<Stimulus> stimulus_from_json(const json& j) try {
   s.contrast = j.value("contrast", 0.0);
   s.orientation = j.value("orientation", 0);
   s.n_orientations = j.value("n_orientations", 4);
+  if (j.contains("contrast_target")) {
+    const std::string target = j.at("contrast_target").get<std::string>();
+    if (target == "clear_lens") s.contrast_target = ContrastTarget::kClearLens;
+    else if (target == "cell") s.contrast_target = ContrastTarget::kCell;
+    else return bad("stimulus contrast_target (\"" + target + "\": must be cell or clear_lens)");
+  }
   s.model_beta = j.value("model_beta", 0.0);
   s.model_sigma_deg = j.value("model_sigma_deg", 0.0);
   return s;
@@ -129,6 +138,13 @@ Result<Response> response_from_json(const json& j) try {
 }
 
 bool same_stimulus(const Stimulus& a, const Stimulus& b) {
+  // A log written before trials named their contrast target (kUnstated)
+  // still replays: the target is compared only where both state it.
+  if (a.contrast_target == ContrastTarget::kUnstated || b.contrast_target == ContrastTarget::kUnstated) {
+    Stimulus a2 = a, b2 = b;
+    a2.contrast_target = b2.contrast_target = ContrastTarget::kUnstated;
+    return stimulus_to_json(a2) == stimulus_to_json(b2);
+  }
   return stimulus_to_json(a) == stimulus_to_json(b);
 }
 

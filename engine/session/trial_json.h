@@ -19,7 +19,8 @@ Result<Stimulus> stimulus_from_json(const nlohmann::json& j);
 Result<Presented> presented_from_json(const nlohmann::json& j);
 Result<Response> response_from_json(const nlohmann::json& j);
 
-// True when two stimuli ask for the same thing (every field equal).
+// True when two stimuli ask for the same thing (every field equal; a
+// contrast target only where both state it).
 bool same_stimulus(const Stimulus& a, const Stimulus& b);
 
 }  // namespace catra

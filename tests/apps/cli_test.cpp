@@ -36,6 +36,17 @@ TEST(Cli, ScreenWithBadEyeNamesFileAndKey) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ScreenRefusesAnUnknownBayesOptionByName) {
+  const std::string dir = test::temp_dir("cli-screen-bad-bayes");
+  for (const std::string opt : {"--bayes-prior flat", "--bayes-inference magic"}) {
+    auto r = run_catra("screen " + opt + " --out " + q(dir + "/out") + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(contains(r.err, opt.substr(0, opt.find(' ')))) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ScreenWithMissingEyeFileExits2) {
   const std::string dir = test::temp_dir("cli-screen-missing-eye");
   auto r = run_catra("screen --eye " + q(dir + "/nope.toml") + " --out " + q(dir + "/out") + " --quiet");

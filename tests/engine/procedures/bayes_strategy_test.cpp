@@ -121,20 +121,29 @@ TEST(BayesStrategy, SaysSoWhenThereIsNoClearReference) {
 TEST(BayesStrategy, MeasuresPsfAndContrastOnlyWhereTheLensIsOpaque) {
   const BayesRun d = run("e4-psc", "dual_lcd");
   EXPECT_GT(count(d, Task::kPsf), 0);
-  // PSF questions go to cells believed opaque when asked; nearly all of them
-  // are opaque in the final maps too (a belief may still change after).
-  std::set<Cell> opaque;
-  for (const CellMaps& c : d.maps.cells) {
-    if (c.p_opaque >= 0.5) opaque.insert(c.cell);
-  }
-  int psf = 0, at_opaque = 0;
+  // What the design promises, exactly: a PSF question goes only to a cell
+  // believed opaque (P >= 0.5) when it is asked. Replayed into a fresh
+  // strategy, whose maps are read just before each PSF trial is told.
+  const Prototype proto = *builtin_prototype("dual_lcd");
+  auto replay = make_strategy(proto, bayes_options(proto));
+  ASSERT_TRUE(replay.ok());
+  int psf = 0;
   for (const Trial& t : d.trials) {
+    ASSERT_TRUE(replay.value()->next().has_value());
     if (t.presented.stimulus.task == Task::kPsf) {
       ++psf;
-      at_opaque += opaque.count(t.presented.stimulus.cell) > 0;
+      const MapSet now = replay.value()->maps();
+      bool found = false;
+      for (const CellMaps& c : now.cells) {
+        if (c.cell != t.presented.stimulus.cell) continue;
+        found = true;
+        EXPECT_GE(c.p_opaque, 0.5) << "PSF trial " << t.index << " at a cell believed clear";
+      }
+      EXPECT_TRUE(found) << "PSF trial " << t.index << " outside the maps";
     }
+    replay.value()->tell(t);
   }
-  EXPECT_GE(at_opaque, 0.8 * psf) << at_opaque << " of " << psf;
+  EXPECT_EQ(psf, count(d, Task::kPsf));
   EXPECT_GT(d.score.opacity_dice, 0.9);
   ASSERT_TRUE(d.score.beta_mae_opaque.has_value());
   EXPECT_LT(*d.score.beta_mae_opaque, 0.15);
@@ -163,29 +172,61 @@ TEST(BayesStrategy, StrategyIsAFunctionOfItsTrials) {
   EXPECT_EQ(m.summary.cataract_p, a.maps.summary.cataract_p);
 }
 
+TEST(BayesStrategy, EachTrialNamesItsMeasurementSoTellNeedsNoPlan) {
+  // Told its trials without ever being asked for a question, a fresh strategy
+  // gives the same maps: a contrast trial says whether it measures the clear
+  // lens or its cell, and nothing planned but unanswered reaches the maps.
+  const Prototype proto = *builtin_prototype("dual_lcd");
+  const SessionOptions o = bayes_options(proto);
+  const BayesRun a = run("e3-cortical", "dual_lcd", o);  // halos wider than the fovea: contrast at cells
+  int clear_lens = 0, cell = 0;
+  for (const Trial& t : a.trials) {
+    if (t.presented.stimulus.task != Task::kContrast) continue;
+    EXPECT_NE(t.presented.stimulus.contrast_target, ContrastTarget::kUnstated);
+    clear_lens += t.presented.stimulus.contrast_target == ContrastTarget::kClearLens;
+    cell += t.presented.stimulus.contrast_target == ContrastTarget::kCell;
+  }
+  ASSERT_GT(clear_lens, 0);
+  ASSERT_GT(cell, 0);
+  auto fresh = make_strategy(proto, o);
+  ASSERT_TRUE(fresh.ok());
+  for (const Trial& t : a.trials) fresh.value()->tell(t);
+  const MapSet m = fresh.value()->maps();
+  ASSERT_EQ(m.cells.size(), a.maps.cells.size());
+  for (std::size_t k = 0; k < m.cells.size(); ++k) {
+    EXPECT_EQ(m.cells[k].p_opaque, a.maps.cells[k].p_opaque);
+    EXPECT_EQ(m.cells[k].attenuation->mean, a.maps.cells[k].attenuation->mean);
+    EXPECT_EQ(m.cells[k].psf_beta->mean, a.maps.cells[k].psf_beta->mean);
+    EXPECT_EQ(m.cells[k].contrast_threshold->mean, a.maps.cells[k].contrast_threshold->mean);
+  }
+}
+
 TEST(BayesStrategy, TheAlternativesRunAndTheBadOnesAreRefused) {
   const Prototype proto = *builtin_prototype("phone");
   SessionOptions o = bayes_options(proto);
-  o.bayes_prior = "stationary";
-  o.bayes_inference = "linearised";
+  o.bayes.prior = BayesPrior::kStationary;
+  o.bayes.inference = BayesInference::kLinearised;
   const BayesRun alt = run("e4-psc", "phone", o, 150);
   EXPECT_EQ(alt.maps.cells.size(), run("e4-psc", "phone", bayes_options(proto), 30).maps.cells.size());
-  o.bayes_prior = "flat";
-  auto bad = make_strategy(proto, o);
+  // The names, parsed at the edges; an unknown one names the field.
+  EXPECT_EQ(parse_bayes_prior("stationary").value(), BayesPrior::kStationary);
+  EXPECT_EQ(parse_bayes_inference("linearised").value(), BayesInference::kLinearised);
+  EXPECT_STREQ(bayes_prior_name(BayesPrior::kSparse), "sparse");
+  EXPECT_STREQ(bayes_inference_name(BayesInference::kQuadrature), "quadrature");
+  auto bad = parse_bayes_prior("flat");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find("--bayes-prior"), std::string::npos);
-  o = bayes_options(proto);
-  o.bayes_inference = "magic";
-  EXPECT_FALSE(make_strategy(proto, o).ok());
+  EXPECT_NE(bad.error().message.find("bayes prior"), std::string::npos);
+  EXPECT_NE(parse_bayes_inference("magic").error().message.find("bayes inference"), std::string::npos);
   // Targets: NAME=VALUE, known names, values in (0, 1).
   o = bayes_options(proto);
-  ASSERT_TRUE(parse_targets("attenuation=0.03,opacity=0.1", o).ok());
-  EXPECT_EQ(o.target_attenuation_sd, 0.03);
-  EXPECT_EQ(o.target_misclassified_share, 0.1);
-  EXPECT_NE(parse_targets("size=2", o).error().message.find("unknown map \"size\""), std::string::npos);
-  EXPECT_NE(parse_targets("attenuation", o).error().message.find("NAME=VALUE"), std::string::npos);
-  EXPECT_NE(parse_targets("attenuation=x", o).error().message.find("not a number"), std::string::npos);
-  o.target_attenuation_sd = 2.0;
+  ASSERT_TRUE(parse_targets("attenuation=0.03,opacity=0.1", o.bayes).ok());
+  EXPECT_EQ(o.bayes.target_attenuation_sd, 0.03);
+  EXPECT_EQ(o.bayes.target_misclassified_share, 0.1);
+  EXPECT_NE(parse_targets("size=2", o.bayes).error().message.find("unknown map \"size\""), std::string::npos);
+  EXPECT_NE(parse_targets("attenuation", o.bayes).error().message.find("NAME=VALUE"), std::string::npos);
+  EXPECT_NE(parse_targets("attenuation=x", o.bayes).error().message.find("not a number"), std::string::npos);
+  o.bayes.target_attenuation_sd = 2.0;
+  EXPECT_NE(o.validate(proto).error().message.find("bayes target attenuation"), std::string::npos);
   EXPECT_FALSE(o.validate(proto).ok());
 }
 

@@ -1,0 +1,145 @@
+// The model of strategy bayes (bayes_strategy.h): its belief about the lens
+// after the answers so far, and the likelihood of each answer. Three
+// hypotheses: H0 (haze below the criterion) and H2 (a uniform cataract) as
+// exact grids (uniform_lens_hypothesis.h), H1 (opacities) as three latent
+// Gaussian fields over a lattice of nodes, one per Matern length scale
+// (planner/gaussian_field.h), each with the person's Stiles-Crawford rho and
+// fading threshold as two more latent dimensions.
+//
+// Nothing here chooses questions or decides to stop: the candidate generator
+// (bayes_candidates.h), the acquisition functions (planner/acquisition/) and
+// the stopping rules (bayes_stopping.h) read this model; bayes_model.cpp
+// puts them together.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "engine/core/stimulus.h"
+#include "engine/optics/prototype.h"
+#include "engine/procedures/bayes_link.h"
+#include "engine/procedures/strategy.h"
+#include "engine/procedures/uniform_lens_hypothesis.h"
+#include "planner/gaussian_field.h"
+
+namespace catra {
+
+// Population values the likelihood assumes (eye-model.md 6; cohort spreads,
+// studies/cohort.cpp). The person's fading threshold theta is inferred (a
+// latent dimension of every field and a grid axis of the uniform-lens
+// hypotheses) with the cohort's N(0.3, 0.05^2) as its prior: it is what ties
+// a scan answer to an absolute attenuation, and a person two SDs from the
+// mean otherwise moves a uniform cataract's level by several posterior SDs.
+// The fading SD and the Weber fraction keep their population values with
+// their person-to-person CV of 0.3 folded in (they scale the likelihood's
+// noise, not its centre).
+struct BayesPopulation {
+  static constexpr double kLapse = 0.04;
+  static constexpr double kFadingThresholdMean = 0.3;
+  static constexpr double kFadingThresholdSd = 0.05;
+  static double fading_sd() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
+  static double weber() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
+  static constexpr double kRhoMean = 0.05;
+  static constexpr double kRhoSd = 0.01;
+};
+
+// The lattice of latent nodes: cells with i and j multiples of `stride`.
+struct NodeLattice {
+  int stride = 1;
+  double cells_per_node = 1.0;
+  std::vector<Cell> nodes;
+  std::vector<glm::dvec2> xy_mm;
+  std::vector<bool> inside;  // centre inside the estimated pupil
+  // Inside and within one node of a test cell's reach: where the miss rule
+  // looks. The rim beyond (the pupil's 2-SD band) is never probed by a beam
+  // wholly inside the pupil; its cells keep the prior's SD in the maps.
+  std::vector<bool> reachable;
+  std::map<Cell, int> index;
+  std::vector<std::vector<int>> neighbours;  // 4-neighbours on the lattice
+  // Cells a beam may probe: node-aligned, the footprint inside the pupil
+  // with a two-SD margin.
+  std::vector<Cell> tests;
+  int size() const { return static_cast<int>(nodes.size()); }
+};
+
+// Posterior probabilities of H0, H1, H2.
+struct HypothesisProbabilities {
+  double h0 = 0.0, h1 = 0.0, h2 = 0.0;
+};
+
+// Per-node statistics of a field: latent mean m and variance v, E[a],
+// dE[a]/dm, Var(a), P(a >= criterion) and its derivative in m.
+struct NodeStats {
+  std::vector<double> m, v, ea, dea, va, p, dp;
+};
+
+class BayesLensModel {
+ public:
+  BayesLensModel(const Prototype& prototype, const SessionOptions& options, Estimate pupil_radius_mm);
+
+  // Takes one scan or brightness answer (every field and both grids).
+  void tell(const Stimulus& stimulus, bool yes);
+  int field_answers() const { return field_answers_; }
+
+  // The likelihood of a scan or brightness answer under field g (outcome
+  // `yes`), and its geometry for the uniform-lens hypotheses.
+  planner::BinaryObservation observation(const planner::GaussianField& g, const Stimulus& s, bool yes) const;
+  UniformLensQuestion uniform_question(const Stimulus& s) const;
+
+  HypothesisProbabilities hypothesis_probabilities() const;
+  // The length scales' posterior weights under an even prior (their
+  // evidence ratio), and H1's evidence (their average).
+  std::vector<double> field_weights() const;
+  double log_evidence_h1() const;
+  // Mean and variance of a cell's attenuation mixed over H0, H1 (its
+  // length-scale average e1, v1) and H2 (law of total variance).
+  std::pair<double, double> mixture(const HypothesisProbabilities& pr, double e1, double v1,
+                                    const UniformLensHypothesis::Summary& u0,
+                                    const UniformLensHypothesis::Summary& u2) const;
+  NodeStats node_stats(const planner::GaussianField& g) const;
+  // Averaged over the length scales by their weights (Bayesian model
+  // averaging; mixture moments for ea and va): what the maps and the
+  // stopping rules read.
+  NodeStats node_stats_averaged() const;
+  // A cell's latent value as a bilinear form over the nodes.
+  planner::LinearForm cell_form(Cell c) const;
+
+  const NodeLattice& lattice() const { return lattice_; }
+  const std::vector<planner::GaussianField>& fields() const { return fields_; }
+  const UniformLensHypothesis& h0() const { return *h0_; }
+  const UniformLensHypothesis& h2() const { return *h2_; }
+  const BayesLink& link() const { return link_; }
+  double opacity_criterion() const { return opacity_criterion_; }
+  double f_crit() const { return f_crit_; }  // the criterion on the latent scale
+  const Prototype& prototype() const { return proto_; }
+  Estimate pupil_radius_mm() const { return pupil_; }
+  double pitch_mm() const { return pitch_mm_; }
+  double beam_radius_mm() const { return beam_mm_; }
+  glm::dvec2 xy(Cell c) const;
+
+ private:
+  // The footprint-mean share A of a wide dot under field g, statistically
+  // linearised (bayes_lens_model.cpp).
+  planner::LinearForm wide_share_form(const planner::GaussianField& g, glm::dvec2 centre, double radius_mm,
+                                      double& residual_var) const;
+
+  Prototype proto_;
+  Estimate pupil_;
+  double pitch_mm_ = 0.0, beam_mm_ = 0.0;
+  double opacity_criterion_ = 0.2;
+  BayesLink link_;
+  planner::Update update_method_ = planner::Update::kQuadrature;
+  double f_crit_ = 0.0;
+  NodeLattice lattice_;
+  int rho_index_ = 0;
+  int theta_index_ = 0;  // the person's fading threshold
+  std::vector<planner::GaussianField> fields_;
+  std::optional<UniformLensHypothesis> h0_, h2_;
+  int field_answers_ = 0;
+};
+
+}  // namespace catra

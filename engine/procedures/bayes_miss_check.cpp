@@ -1,0 +1,115 @@
+#include "engine/procedures/bayes_miss_check.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "engine/core/rng.h"
+
+namespace catra {
+
+MissCheck::MissCheck(const NodeLattice& lattice, std::uint64_t seed) {
+  int inside = 0;
+  for (int n = 0; n < lattice.size(); ++n) inside += lattice.inside[n];
+  constexpr int kDraws = 256;
+  normals_.resize(inside, kDraws);
+  Rng rng(seed, 0, RngComponent::kStrategy);
+  for (int d = 0; d < kDraws; ++d) {
+    for (int a = 0; a < inside; ++a) normals_(a, d) = rng.normal();
+  }
+  normals_f_ = normals_.cast<float>();
+}
+
+Exceedance MissCheck::run(const BayesLensModel& model, const std::vector<bool>& called_opaque) const {
+  const int M = model.lattice().size();
+  const auto& fields = model.fields();
+  Exceedance e;
+  e.miss_risk.assign(M, 0.0);
+  for (const auto& g : fields) {
+    const Exceedance one = run_one(model, g, called_opaque);
+    e.p_exists += one.p_exists / fields.size();
+    e.p_missed += one.p_missed / fields.size();
+    for (int n = 0; n < M; ++n) e.miss_risk[n] += one.miss_risk[n] / fields.size();
+  }
+  return e;
+}
+
+Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::GaussianField& g,
+                              const std::vector<bool>& called_opaque) const {
+  const NodeLattice& L = model.lattice();
+  const double f_crit = model.f_crit();
+  std::vector<int>& in = ws_.in;
+  in.clear();
+  for (int n = 0; n < L.size(); ++n) {
+    if (L.inside[n]) in.push_back(n);
+  }
+  const int k = static_cast<int>(in.size());
+  const int kDraws = static_cast<int>(normals_.cols());
+  Eigen::MatrixXd& cov = ws_.cov;
+  Eigen::VectorXd& mean = ws_.mean;
+  cov.resize(k, k);
+  mean.resize(k);
+  // Column by column: Eigen stores columns contiguously.
+  for (int b = 0; b < k; ++b) {
+    mean[b] = g.mean()[in[b]];
+    const auto col = g.covariance().col(in[b]);
+    for (int a = 0; a < k; ++a) cov(a, b) = col[in[a]];
+  }
+  // In single precision (half the time of the Cholesky and the product, the
+  // two costs left; a draw needs no more digits), in double where the
+  // rounding makes the matrix lose definiteness.
+  bool single = false;
+  ws_.cov_f = cov.cast<float>();
+  ws_.cov_f.diagonal().array() += 1e-6f * static_cast<float>(cov.diagonal().mean());
+  ws_.llt_f.compute(ws_.cov_f);
+  if (ws_.llt_f.info() == Eigen::Success) {
+    ws_.draws_f.noalias() = ws_.llt_f.matrixL() * normals_f_;
+    single = true;
+  } else {
+    cov.diagonal().array() += 1e-9;
+    ws_.llt.compute(cov);
+    if (ws_.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(L.size(), 0.0)};
+    ws_.draws.noalias() = ws_.llt.matrixL() * normals_;  // one triangular matrix product for all draws
+  }
+  int hits = 0, missed = 0;
+  std::vector<double> risk(L.size(), 0.0);
+  std::vector<int> label(L.size()), stack, component;
+  std::vector<double> draw(k);
+  for (int d = 0; d < kDraws; ++d) {
+    double top = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < k; ++a) {
+      draw[a] = (single ? static_cast<double>(ws_.draws_f(a, d)) : ws_.draws(a, d)) + mean[a];
+      top = std::max(top, draw[a]);
+    }
+    hits += top >= f_crit;
+    // Flood fill the excursions above the criterion over the inside nodes.
+    std::fill(label.begin(), label.end(), 0);
+    for (int a = 0; a < k; ++a) label[in[a]] = draw[a] >= f_crit && L.reachable[in[a]] ? -1 : 0;
+    bool any_missed = false;
+    for (int a = 0; a < k; ++a) {
+      if (label[in[a]] != -1) continue;
+      double cells = 0.0;
+      bool found = false;
+      stack.assign(1, in[a]);
+      component.clear();
+      label[in[a]] = 1;
+      while (!stack.empty()) {
+        const int n = stack.back();
+        stack.pop_back();
+        component.push_back(n);
+        cells += L.cells_per_node;
+        found = found || called_opaque[n];
+        for (int nb : L.neighbours[n]) {
+          if (label[nb] == -1) label[nb] = 1, stack.push_back(nb);
+        }
+      }
+      if (!found && cells >= kMinOpacityCells) {
+        any_missed = true;
+        for (int n : component) risk[n] += 1.0 / kDraws;
+      }
+    }
+    missed += any_missed;
+  }
+  return Exceedance{static_cast<double>(hits) / kDraws, static_cast<double>(missed) / kDraws, std::move(risk)};
+}
+
+}  // namespace catra
