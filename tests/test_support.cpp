@@ -7,14 +7,43 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 namespace catra::test {
+
+namespace {
+
+// The folders temp_dir() made in this process: removed once every test of
+// the process has passed (ctest runs one test per process), kept for a look
+// when one failed. Without this every run of the suite left about 300
+// folders in /tmp.
+std::vector<std::filesystem::path>& made_dirs() {
+  static std::vector<std::filesystem::path> dirs;
+  return dirs;
+}
+
+class RemoveTempDirsWhenPassed : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    std::error_code ignored;
+    for (const auto& d : made_dirs()) std::filesystem::remove_all(d, ignored);
+  }
+};
+
+[[maybe_unused]] ::testing::Environment* const kRemoveTempDirs =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempDirsWhenPassed);
+
+}  // namespace
 
 std::string temp_dir(const std::string& name) {
   // The process id keeps tests that ctest runs side by side apart.
   const auto dir = std::filesystem::temp_directory_path() / ("catra-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  made_dirs().push_back(dir);
   return dir.string();
 }
 

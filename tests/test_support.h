@@ -6,7 +6,8 @@
 
 namespace catra::test {
 
-// A fresh, empty folder under the system temp dir, named after the test.
+// A fresh, empty folder under the system temp dir, named after the test;
+// removed when every test of the process has passed.
 std::string temp_dir(const std::string& name);
 // Path of an example eye file, e.g. eye_path("e2-nuclear").
 std::string eye_path(const std::string& name);
