@@ -335,9 +335,12 @@ CommandRun add_screen_command(CLI::App& app) {
                   "psf_log_sigma=0.15,contrast=0.02 (opacity: expected misclassified cells per opaque cell; the "
                   "others: posterior SD)");
   // Typed at the edge: CLI11 maps the names onto the enums and refuses others.
-  cmd->add_option("--bayes-prior", a->bayes_prior, "bayes: sparse (clear lens, occasional blobs) | stationary")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, BayesPrior>{{"sparse", BayesPrior::kSparse}, {"stationary", BayesPrior::kStationary}}))
+  cmd->add_option("--bayes-prior", a->bayes_prior,
+                  "bayes: sparse (clear lens, occasional blobs; a = Phi(f)) | density (the same on the log optical "
+                  "density) | stationary")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, BayesPrior>{{"sparse", BayesPrior::kSparse},
+                                                                            {"density", BayesPrior::kDensity},
+                                                                            {"stationary", BayesPrior::kStationary}}))
       ->default_str("sparse");
   cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, BayesInference>{

@@ -5,7 +5,6 @@
 #include <limits>
 
 #include <boost/math/constants/constants.hpp>
-#include <boost/math/distributions/normal.hpp>
 #include <glm/geometric.hpp>
 
 #include "engine/optics/geometry.h"
@@ -34,8 +33,6 @@ constexpr double kPriorH2 = 0.1;
 constexpr double kMaxNodes = 1300.0;
 const double kLn10 = std::log(10.0);
 
-double inv_normal(double p) { return boost::math::quantile(boost::math::normal(), p); }
-
 }  // namespace
 
 glm::dvec2 BayesLensModel::xy(Cell c) const { return lens_from_pixel_mm(proto_, c); }
@@ -63,10 +60,13 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
     while (node_count(L.stride) > kMaxNodes) ++L.stride;
   }
   L.cells_per_node = static_cast<double>(L.stride * L.stride);
-  link_.probit = options.bayes.prior == BayesPrior::kSparse;
+  link_.kind = options.bayes.prior == BayesPrior::kSparse       ? BayesLink::Kind::kProbit
+               : options.bayes.prior == BayesPrior::kStationary ? BayesLink::Kind::kIdentity
+                                                                : BayesLink::Kind::kLogDensity;
+  const bool sparse = link_.kind != BayesLink::Kind::kIdentity;
   update_method_ =
       options.bayes.inference == BayesInference::kLinearised ? planner::Update::kLinearised : planner::Update::kQuadrature;
-  f_crit_ = link_.probit ? inv_normal(options.opacity_criterion) : options.opacity_criterion;
+  f_crit_ = link_.latent_of(options.opacity_criterion);
 
   const double R = std::max(0.3, pupil_radius_mm.mean);
   const double margin = 1.5 * L.stride * pitch_mm_;
@@ -101,11 +101,20 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
   // H1 prior: f = g + e, g a common offset, e Matern-3/2 with length l.
   // Sparse (probit link): 5% of the lens opaque a priori (P(a >= crit) =
   // 0.05 per cell), total SD 1.28 split 1.0 local / 0.8 common.
+  // Density (log optical density): the same 5%, on a wider latent scale
+  // (total SD 2.84 split 2.2 / 1.8: the clear lens's median attenuation
+  // 0.2%, as the probit's), the edge rise scaled alike. Chosen on the tuning
+  // cohorts tune-coverage and tune-small-opacities (seeds 25, 21; phone)
+  // against total SDs 1.28, 2.2 and 3.5, by the coverage over opaque cells:
+  // 0.891 and 0.921 (mean over members; probit 0.859 and 0.739), attenuation
+  // error over the opaque cells 0.028 and 0.033 (0.031, 0.038), at 485 and
+  // 425 median answers (502, 350).
   // Stationary (identity link): a ~ N(0.05, 0.25^2) per cell, same split.
-  const double s_local = link_.probit ? 1.0 : 0.2;
-  const double s_common = link_.probit ? 0.8 : 0.15;
+  const bool density = link_.kind == BayesLink::Kind::kLogDensity;
+  const double s_local = density ? 2.2 : sparse ? 1.0 : 0.2;
+  const double s_common = density ? 1.8 : sparse ? 0.8 : 0.15;
   const double total_sd = std::hypot(s_local, s_common);
-  const double mu = link_.probit ? f_crit_ - 1.645 * total_sd : 0.05;
+  const double mu = sparse ? f_crit_ - 1.645 * total_sd : 0.05;
   // Length scales anchored to the cohort's opacity sizes (log-normal areas,
   // median 0.8 mm^2, 2.5th percentile about 0.27 mm^2: blobs 0.3-1 mm
   // across; spokes about 0.3 mm wide and 1-2 mm long). Measured on the
@@ -121,7 +130,7 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
     // average). Without it a smooth field trusted central answers about the
     // periphery and declared e3-cortical's peripheral spokes absent.
     Eigen::VectorXd mean(M + 2);
-    for (int a = 0; a < M; ++a) mean[a] = mu + (link_.probit ? 0.6 : 0.05) * glm::dot(L.xy_mm[a], L.xy_mm[a]) / (R * R);
+    for (int a = 0; a < M; ++a) mean[a] = mu + (density ? 1.33 : sparse ? 0.6 : 0.05) * glm::dot(L.xy_mm[a], L.xy_mm[a]) / (R * R);
     mean[M] = P::kRhoMean;
     mean[M + 1] = P::kFadingThresholdMean;
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 2, M + 2);

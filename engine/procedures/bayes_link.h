@@ -2,7 +2,13 @@
 // latent value f becomes its attenuation a, and the moments of a under a
 // Gaussian belief about f that the maps, the likelihoods and the planner read.
 //  - probit ("sparse" prior): a = Phi(f);
-//  - identity ("stationary" prior): a = f, clamped to the physical [0, 0.995].
+//  - identity ("stationary" prior): a = f, clamped to the physical [0, 0.995];
+//  - log density ("density" prior): f is the log of the optical density,
+//    a = 1 - exp(-exp(f)) (Beer-Lambert: the transmission is exp(-density)).
+//    The brightness answers read ln(1 - a) = -exp(f), so a dense opacity's
+//    belief is not squeezed against a = 1 the way Phi squeezes it (measured
+//    on tune-coverage: with the probit, a dense plateau's centre came out
+//    at 0.97 +- 0.02 for a truth of 0.88).
 #pragma once
 
 #include <algorithm>
@@ -15,38 +21,22 @@
 namespace catra {
 
 struct BayesLink {
-  bool probit = true;
-  double a(double f) const { return probit ? planner::std_normal_cdf(f) : std::clamp(f, 0.0, 0.995); }
+  enum class Kind { kProbit, kIdentity, kLogDensity };
+  Kind kind = Kind::kProbit;
+
+  double a(double f) const;
   // ln A = ln(1 - a).
-  double log_share(double f) const {
-    return probit ? planner::log_std_normal_cdf(-f) : std::log(1.0 - std::clamp(f, 0.0, 0.995));
-  }
+  double log_share(double f) const;
   // d(-ln A)/df at f.
-  double d_neg_log_share(double f) const {
-    if (probit) return planner::std_normal_pdf(f) / std::max(planner::std_normal_cdf(-f), 1e-300);
-    return (f > 0.0 && f < 0.995) ? 1.0 / (1.0 - f) : 0.0;
-  }
+  double d_neg_log_share(double f) const;
   // E[a] for f ~ N(m, v).
-  double mean_a(double m, double v) const {
-    return probit ? planner::std_normal_cdf(m / std::sqrt(1.0 + v)) : std::clamp(m, 0.0, 1.0);
-  }
+  double mean_a(double m, double v) const;
   // dE[a]/dm, which by Stein's lemma is also E[a'(f)] (statistical linearisation).
-  double d_mean_a(double m, double v) const {
-    if (!probit) return 1.0;
-    const double s = std::sqrt(1.0 + v);
-    return planner::std_normal_pdf(m / s) / s;
-  }
+  double d_mean_a(double m, double v) const;
   // Var(a) for f ~ N(m, v).
-  double var_a(double m, double v) const {
-    if (!probit) return v;
-    // E[Phi(f)^2] = Phi2(h, h; r), h = m / sqrt(1 + v), r = v / (1 + v)
-    // = Phi(h) - 2 T(h, sqrt((1 - r) / (1 + r))) (Owen 1956).
-    const double h = m / std::sqrt(1.0 + v);
-    const double r = v / (1.0 + v);
-    const double e2 = planner::std_normal_cdf(h) - 2.0 * boost::math::owens_t(h, std::sqrt((1.0 - r) / (1.0 + r)));
-    const double e = planner::std_normal_cdf(h);
-    return std::max(0.0, e2 - e * e);
-  }
+  double var_a(double m, double v) const;
+  // The latent value of attenuation a.
+  double latent_of(double a) const;
 };
 
 }  // namespace catra

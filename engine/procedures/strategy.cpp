@@ -59,7 +59,14 @@ Status SessionOptions::validate(const Prototype& p) const {
   return {};
 }
 
-const char* bayes_prior_name(BayesPrior prior) { return prior == BayesPrior::kSparse ? "sparse" : "stationary"; }
+const char* bayes_prior_name(BayesPrior prior) {
+  switch (prior) {
+    case BayesPrior::kSparse: return "sparse";
+    case BayesPrior::kStationary: return "stationary";
+    case BayesPrior::kDensity: return "density";
+  }
+  return "?";
+}
 
 const char* bayes_inference_name(BayesInference inference) {
   return inference == BayesInference::kQuadrature ? "quadrature" : "linearised";
@@ -68,7 +75,8 @@ const char* bayes_inference_name(BayesInference inference) {
 Result<BayesPrior> parse_bayes_prior(const std::string& name) {
   if (name == "sparse") return BayesPrior::kSparse;
   if (name == "stationary") return BayesPrior::kStationary;
-  return Error{"bayes prior: must be sparse or stationary (got \"" + name + "\")"};
+  if (name == "density") return BayesPrior::kDensity;
+  return Error{"bayes prior: must be sparse, density or stationary (got \"" + name + "\")"};
 }
 
 Result<BayesInference> parse_bayes_inference(const std::string& name) {

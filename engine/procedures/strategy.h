@@ -29,7 +29,7 @@ std::set<MapKind> measurable_maps(const Prototype& prototype);
 
 // Strategy bayes's own options (bayes_strategy.h), typed: their names are
 // parsed at the edges (the command line, the session log, a study file).
-enum class BayesPrior { kSparse, kStationary };
+enum class BayesPrior { kSparse, kStationary, kDensity };
 enum class BayesInference { kQuadrature, kLinearised };
 const char* bayes_prior_name(BayesPrior prior);
 const char* bayes_inference_name(BayesInference inference);
@@ -39,7 +39,8 @@ Result<BayesInference> parse_bayes_inference(const std::string& name);
 
 struct BayesOptions {
   // The H1 prior: "sparse" (a = Phi(f), clear lens with occasional
-  // excursions) or "stationary" (a = f, Gaussian around a mild mean).
+  // excursions), "density" (the same on the log optical density,
+  // a = 1 - exp(-exp(f))) or "stationary" (a = f, Gaussian around a mild mean).
   BayesPrior prior = BayesPrior::kSparse;
   // The update: exact projected quadrature or the linearised (EKF) one.
   BayesInference inference = BayesInference::kQuadrature;

@@ -208,8 +208,15 @@ TEST(BayesStrategy, TheAlternativesRunAndTheBadOnesAreRefused) {
   o.bayes.inference = BayesInference::kLinearised;
   const BayesRun alt = run("e4-psc", "phone", o, 150);
   EXPECT_EQ(alt.maps.cells.size(), run("e4-psc", "phone", bayes_options(proto), 30).maps.cells.size());
+  o.bayes.prior = BayesPrior::kDensity;
+  o.bayes.inference = BayesInference::kQuadrature;
+  const BayesRun density = run("e4-psc", "phone", o, 150);
+  EXPECT_EQ(density.maps.cells.size(), alt.maps.cells.size());
+  EXPECT_GT(density.score.opacity_dice, 0.8);
   // The names, parsed at the edges; an unknown one names the field.
   EXPECT_EQ(parse_bayes_prior("stationary").value(), BayesPrior::kStationary);
+  EXPECT_EQ(parse_bayes_prior("density").value(), BayesPrior::kDensity);
+  EXPECT_STREQ(bayes_prior_name(BayesPrior::kDensity), "density");
   EXPECT_EQ(parse_bayes_inference("linearised").value(), BayesInference::kLinearised);
   EXPECT_STREQ(bayes_prior_name(BayesPrior::kSparse), "sparse");
   EXPECT_STREQ(bayes_inference_name(BayesInference::kQuadrature), "quadrature");
