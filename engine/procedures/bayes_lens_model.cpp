@@ -29,7 +29,7 @@ constexpr double kPriorH2 = 0.1;
 // The most latent nodes of a field (the constructor widens the node stride
 // to keep under it): what keeps the planner's p95 under 20 ms at every pupil
 // (catra_bayes_bench; its maximum is an answer with the miss rule's Monte
-// Carlo, 73 ms at 804 nodes).
+// Carlo, about 80 ms at 804 nodes).
 constexpr double kMaxNodes = 1300.0;
 const double kLn10 = std::log(10.0);
 

@@ -23,7 +23,7 @@ namespace catra {
 namespace {
 
 void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const char* eye_path, int max_responses,
-                          double pupil_radius_mm) {
+                          double pupil_radius_mm, BayesPrior prior = BayesPrior::kSparse) {
   const Prototype p = *builtin_prototype(prototype);
   auto eye = load_eye_file(eye_path);
   if (!eye.ok()) {
@@ -36,6 +36,7 @@ void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const 
     SessionOptions o;
     o.strategy = "bayes";
     o.maps = measurable_maps(p);
+    o.bayes.prior = prior;
     auto strategy = make_strategy(p, o);
     DirectDisplay display(p);
     StandardObserver observer(eye.value(), p, 1);
@@ -67,6 +68,13 @@ BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_2_6mm, "phone", CATRA_EYES_D
 BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_3_2mm, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 3.2)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_4mm, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 4.0)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+// The density prior's links need Gauss-Hermite moments (bayes_link.cpp).
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_density, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 0.0,
+                  BayesPrior::kDensity)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_4mm_density, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 4.0,
+                  BayesPrior::kDensity)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BayesNextQuestion, dlp_mask, "dlp_mask", CATRA_EYES_DIR "/e2-nuclear.toml", 200, 0.0)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
