@@ -15,9 +15,11 @@
 //    has a low mean, so the lens is clear nearly everywhere and a Matern-3/2
 //    excursion of f makes a blob or a spoke; 5% of the lens opaque a priori,
 //    the cohort's median opacity over a typical pupil), plus a common offset
-//    (a uniform cataract) and rho as one more latent dimension. The "stationary"
-//    prior (a = f, Gaussian around a mild mean) is the comparison the issue
-//    asks for; `BayesOptions::prior` selects it.
+//    (a uniform cataract) and rho as one more latent dimension. The "density"
+//    prior is the same on the log optical density (a = 1 - exp(-exp(f)),
+//    bayes_link.h: better calibrated over dense opacities, opt-in); the
+//    "stationary" prior (a = f, Gaussian around a mild mean) is the
+//    comparison issue 5 asked for; `BayesOptions::prior` selects them.
 //  - Hyperparameters: three H1 fields with Matern length scales 0.5, 1 and
 //    2 mm run side by side; each carries its model evidence (the product of
 //    its answers' predictive probabilities) and the maps and stopping rules
