@@ -205,6 +205,29 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
       if (!mk.ok()) return se.error("maps", mk.error().message);
       s.session.maps = mk.value();
     }
+    // Strategy bayes's own options, as on the command line.
+    auto prior = se.string("bayes_prior");
+    CATRA_TRY(prior);
+    if (prior.value()) {
+      auto p = parse_bayes_prior(*prior.value());
+      if (!p.ok()) return se.error("bayes_prior", p.error().message);
+      s.session.bayes.prior = p.value();
+    }
+    auto inference = se.string("bayes_inference");
+    CATRA_TRY(inference);
+    if (inference.value()) {
+      auto i = parse_bayes_inference(*inference.value());
+      if (!i.ok()) return se.error("bayes_inference", i.error().message);
+      s.session.bayes.inference = i.value();
+    }
+    auto targets = se.string("targets");
+    CATRA_TRY(targets);
+    if (targets.value()) {
+      if (Status st = parse_targets(*targets.value(), s.session.bayes); !st.ok()) {
+        return se.error("targets", st.error().message);
+      }
+      if (Status st = s.session.bayes.validate(); !st.ok()) return se.error("targets", st.error().message);
+    }
     CATRA_TRY(se.finish());
   }
   CATRA_TRY(t.finish());

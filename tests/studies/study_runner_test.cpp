@@ -155,6 +155,22 @@ TEST(StudyFile, RulesNameTheKey) {
   bad("name = \"x\"\nanalyses = [\"stability\"]\n[stability]\nparameter = \"mood\"\nvalues = [1]\n" + cohort,
       "`stability.parameter`");
   bad("name = \"x\"\nanalyses = [\"speed_accuracy\"]\n[budgets]\nresponses = [0.5]\n" + cohort, "`budgets.responses`");
+  const std::string screening = "name = \"x\"\nanalyses = [\"screening\"]\n" + cohort;
+  bad(screening + "[session]\nbayes_prior = \"flat\"\n", "`session.bayes_prior`");
+  bad(screening + "[session]\nbayes_inference = \"magic\"\n", "`session.bayes_inference`");
+  bad(screening + "[session]\ntargets = \"attenuation=2\"\n", "`session.targets`");
+  bad(screening + "[session]\ntargets = \"size=0.1\"\n", "`session.targets`");
+}
+
+TEST(StudyFile, SessionTableTakesTheBayesOptions) {
+  auto s = parse_study_toml(
+      "name = \"x\"\nanalyses = [\"screening\"]\n[cohort]\nsize = 2\n[session]\nbayes_prior = \"density\"\n"
+      "bayes_inference = \"linearised\"\ntargets = \"attenuation=0.03\"\n",
+      "s.toml");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s.value().session.bayes.prior, BayesPrior::kDensity);
+  EXPECT_EQ(s.value().session.bayes.inference, BayesInference::kLinearised);
+  EXPECT_EQ(s.value().session.bayes.target_attenuation_sd, 0.03);
 }
 
 TEST(StudyFile, EveryExampleStudyParses) {
