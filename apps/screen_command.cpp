@@ -37,8 +37,8 @@ struct ScreenArgs {
   std::string strategy = "bayes";
   double max_minutes = 0.0;
   std::string targets;
-  BayesPrior bayes_prior = BayesPrior::kSparse;
-  BayesInference bayes_inference = BayesInference::kQuadrature;
+  std::string bayes_prior = bayes_prior_name(BayesPrior::kSparse);
+  std::string bayes_inference = bayes_inference_name(BayesInference::kQuadrature);
   std::uint64_t seed = 1;
   std::string out;
   std::string resume;
@@ -168,8 +168,12 @@ int run_screen(const ScreenArgs& a) {
     if (a.max_responses > 0) options.max_responses = a.max_responses;
     options.screen = a.screen;
     if (a.max_minutes > 0.0) options.max_minutes = a.max_minutes;
-    options.bayes.prior = a.bayes_prior;
-    options.bayes.inference = a.bayes_inference;
+    auto prior = parse_bayes_prior(a.bayes_prior);
+    if (!prior.ok()) return bad_input("--bayes-prior: " + prior.error().message);
+    options.bayes.prior = prior.value();
+    auto inference = parse_bayes_inference(a.bayes_inference);
+    if (!inference.ok()) return bad_input("--bayes-inference: " + inference.error().message);
+    options.bayes.inference = inference.value();
     if (!a.targets.empty()) {
       if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return bad_input(s.error().message);
     }
@@ -334,18 +338,19 @@ CommandRun add_screen_command(CLI::App& app) {
                   "bayes: stop once every map meets its target, e.g. opacity=0.05,attenuation=0.05,psf_beta=0.05,"
                   "psf_log_sigma=0.15,contrast=0.02 (opacity: expected misclassified cells per opaque cell; the "
                   "others: posterior SD)");
-  // Typed at the edge: CLI11 maps the names onto the enums and refuses others.
+  // CLI11 refuses a name that is not one of the enum's (an enum-typed option
+  // would also take its integers); the run turns the name into the enum.
+  std::vector<std::string> priors, inferences;
+  for (BayesPrior p : kBayesPriors) priors.emplace_back(bayes_prior_name(p));
+  for (BayesInference i : kBayesInferences) inferences.emplace_back(bayes_inference_name(i));
   cmd->add_option("--bayes-prior", a->bayes_prior,
                   "bayes: sparse (clear lens, occasional blobs; a = Phi(f)) | density (the same on the log optical "
                   "density) | stationary")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, BayesPrior>{{"sparse", BayesPrior::kSparse},
-                                                                            {"density", BayesPrior::kDensity},
-                                                                            {"stationary", BayesPrior::kStationary}}))
-      ->default_str("sparse");
+      ->check(CLI::IsMember(priors))
+      ->capture_default_str();
   cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, BayesInference>{
-          {"quadrature", BayesInference::kQuadrature}, {"linearised", BayesInference::kLinearised}}))
-      ->default_str("quadrature");
+      ->check(CLI::IsMember(inferences))
+      ->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--display", a->display,

@@ -206,20 +206,17 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
       s.session.maps = mk.value();
     }
     // Strategy bayes's own options, as on the command line.
-    auto prior = se.string("bayes_prior");
-    CATRA_TRY(prior);
-    if (prior.value()) {
-      auto p = parse_bayes_prior(*prior.value());
-      if (!p.ok()) return se.error("bayes_prior", p.error().message);
-      s.session.bayes.prior = p.value();
-    }
-    auto inference = se.string("bayes_inference");
-    CATRA_TRY(inference);
-    if (inference.value()) {
-      auto i = parse_bayes_inference(*inference.value());
-      if (!i.ok()) return se.error("bayes_inference", i.error().message);
-      s.session.bayes.inference = i.value();
-    }
+    auto read_named = [&se](const char* key, auto parse, auto& out) -> Status {
+      auto text = se.string(key);
+      CATRA_TRY(text);
+      if (!text.value()) return {};
+      auto v = parse(*text.value());
+      if (!v.ok()) return se.error(key, v.error().message);
+      out = v.value();
+      return {};
+    };
+    CATRA_TRY(read_named("bayes_prior", parse_bayes_prior, s.session.bayes.prior));
+    CATRA_TRY(read_named("bayes_inference", parse_bayes_inference, s.session.bayes.inference));
     auto targets = se.string("targets");
     CATRA_TRY(targets);
     if (targets.value()) {

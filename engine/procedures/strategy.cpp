@@ -72,17 +72,27 @@ const char* bayes_inference_name(BayesInference inference) {
   return inference == BayesInference::kQuadrature ? "quadrature" : "linearised";
 }
 
+namespace {
+
+// The value of `name` among `values` (by their names), or an Error listing them.
+template <class E, std::size_t N>
+Result<E> parse_by_name(const char* what, const E (&values)[N], const char* (*name_of)(E), const std::string& name) {
+  std::string known;
+  for (E v : values) {
+    if (name == name_of(v)) return v;
+    known += (known.empty() ? "" : ", ") + std::string(name_of(v));
+  }
+  return Error{std::string(what) + ": must be one of " + known + " (got \"" + name + "\")"};
+}
+
+}  // namespace
+
 Result<BayesPrior> parse_bayes_prior(const std::string& name) {
-  if (name == "sparse") return BayesPrior::kSparse;
-  if (name == "stationary") return BayesPrior::kStationary;
-  if (name == "density") return BayesPrior::kDensity;
-  return Error{"bayes prior: must be sparse, density or stationary (got \"" + name + "\")"};
+  return parse_by_name("bayes prior", kBayesPriors, bayes_prior_name, name);
 }
 
 Result<BayesInference> parse_bayes_inference(const std::string& name) {
-  if (name == "quadrature") return BayesInference::kQuadrature;
-  if (name == "linearised") return BayesInference::kLinearised;
-  return Error{"bayes inference: must be quadrature or linearised (got \"" + name + "\")"};
+  return parse_by_name("bayes inference", kBayesInferences, bayes_inference_name, name);
 }
 
 Status BayesOptions::validate() const {

@@ -31,6 +31,9 @@ std::set<MapKind> measurable_maps(const Prototype& prototype);
 // parsed at the edges (the command line, the session log, a study file).
 enum class BayesPrior { kSparse, kStationary, kDensity };
 enum class BayesInference { kQuadrature, kLinearised };
+// Every value, in the order their names are listed in help and errors.
+inline constexpr BayesPrior kBayesPriors[] = {BayesPrior::kSparse, BayesPrior::kDensity, BayesPrior::kStationary};
+inline constexpr BayesInference kBayesInferences[] = {BayesInference::kQuadrature, BayesInference::kLinearised};
 const char* bayes_prior_name(BayesPrior prior);
 const char* bayes_inference_name(BayesInference inference);
 // An Error names the field and the known values.
