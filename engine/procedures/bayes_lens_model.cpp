@@ -234,24 +234,42 @@ LinearForm BayesLensModel::cell_form(Cell c) const {
   return f;
 }
 
-// The footprint-mean share A of a wide dot, statistically linearised under
-// field g: A = mean over the footprint's nodes of (1 - a(f_n)). The
-// coefficients E[a'(f_n)] give Cov(A, f) exactly (Stein's lemma); the
-// variance of A they imply falls short of its own, approximated by
-// sum_nm w_n w_m sd(a_n) sd(a_m) corr(f_n, f_m); the shortfall is returned in
-// `residual_var` and enters the likelihood as noise.
-LinearForm BayesLensModel::wide_share_form(const GaussianField& g, glm::dvec2 centre, double radius_mm,
-                                           double& residual_var) const {
-  std::vector<int> in;
+std::vector<std::pair<int, double>> BayesLensModel::footprint_weights(glm::dvec2 centre, double radius_mm,
+                                                                     double blur_sd_mm) const {
+  std::vector<std::pair<int, double>> w;
+  const double reach = radius_mm + 3.0 * blur_sd_mm;
+  double total = 0.0;
   for (int n = 0; n < lattice_.size(); ++n) {
-    if (glm::length(lattice_.xy_mm[n] - centre) <= radius_mm) in.push_back(n);
+    const double d = glm::length(lattice_.xy_mm[n] - centre);
+    if (d > reach) continue;
+    const double e = d <= radius_mm ? 1.0 : std::exp(-0.5 * std::pow((d - radius_mm) / blur_sd_mm, 2));
+    total += w.emplace_back(n, e).second;
   }
-  if (in.empty()) in.push_back(cell_form(pixel_from_lens(proto_, centre)).terms.front().first);
+  if (w.empty()) return {{cell_form(pixel_from_lens(proto_, centre)).terms.front().first, 1.0}};
+  for (auto& [n, x] : w) x /= total;
+  return w;
+}
+
+std::vector<std::pair<int, double>> BayesLensModel::test_weights(const Stimulus& s) const {
+  // A one-pixel dot is a point of the field (its beam is the cell's width);
+  // a wide dot covers the nodes within its footprint radius.
+  const double radius_mm = s.dot_radius_px == 0 ? 0.0 : catra::beam_radius_mm(proto_, s.dot_radius_px);
+  return footprint_weights(xy(s.cell), radius_mm, blurred() ? offset_sd_mm_ : 0.0);
+}
+
+// The footprint-mean share A of a wide or blurred dot, statistically
+// linearised under field g: A = sum over the footprint's nodes of
+// w_n (1 - a(f_n)). The coefficients E[a'(f_n)] give Cov(A, f) exactly
+// (Stein's lemma); the variance of A they imply falls short of its own,
+// approximated by sum_nm w_n w_m sd(a_n) sd(a_m) corr(f_n, f_m); the
+// shortfall is returned in `residual_var` and enters the likelihood as noise.
+LinearForm BayesLensModel::share_form(const GaussianField& g, const std::vector<std::pair<int, double>>& weights,
+                                      double& residual_var) const {
   LinearForm f;
-  const double w = 1.0 / in.size();
-  std::vector<double> slope(in.size()), sd_a(in.size()), sd_f(in.size());
-  for (std::size_t k = 0; k < in.size(); ++k) {
-    const int n = in[k];
+  const std::size_t K = weights.size();
+  std::vector<double> slope(K), sd_a(K), sd_f(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    const auto [n, w] = weights[k];
     const double m = g.mean()[n], v = std::max(1e-12, g.covariance()(n, n));
     slope[k] = link_.d_mean_a(m, v);
     sd_a[k] = std::sqrt(link_.var_a(m, v));
@@ -260,15 +278,44 @@ LinearForm BayesLensModel::wide_share_form(const GaussianField& g, glm::dvec2 ce
     f.offset += w * (1.0 - link_.mean_a(m, v)) + w * slope[k] * m;
   }
   double var_true = 0.0, var_lin = 0.0;
-  for (std::size_t a = 0; a < in.size(); ++a) {
-    for (std::size_t b = 0; b < in.size(); ++b) {
-      const double c = g.covariance()(in[a], in[b]);
-      var_true += sd_a[a] * sd_a[b] * c / (sd_f[a] * sd_f[b]);
-      var_lin += slope[a] * slope[b] * c;
+  for (std::size_t a = 0; a < K; ++a) {
+    for (std::size_t b = 0; b < K; ++b) {
+      const double c = g.covariance()(weights[a].first, weights[b].first);
+      const double ww = weights[a].second * weights[b].second;
+      var_true += ww * sd_a[a] * sd_a[b] * c / (sd_f[a] * sd_f[b]);
+      var_lin += ww * slope[a] * slope[b] * c;
     }
   }
-  residual_var = std::max(0.0, w * w * (var_true - var_lin));
+  residual_var = std::max(0.0, var_true - var_lin);
   return f;
+}
+
+const std::vector<std::pair<int, double>>& BayesLensModel::blur_at(Cell c) const {
+  auto it = blur_cache_.find(c);
+  if (it == blur_cache_.end()) it = blur_cache_.emplace(c, footprint_weights(xy(c), 0.0, offset_sd_mm_)).first;
+  return it->second;
+}
+
+// The spread over the nodes' expected shares only: adding the pupil share's
+// variation (a beam pushed towards the iris is clipped) or averaging the
+// share over the offsets was measured worse on the tuning drift sweep
+// (stability-drift-mm-per-sqrt-min.toml, seed 4, bayes): at drift 0.2 and
+// 0.3 median Dice 0.76 and 0.64 against 0.80 and 0.87, sessions ending at
+// half the length with the edge cells' answers discounted to nothing.
+double BayesLensModel::position_noise(const GaussianField& g, const Stimulus& s,
+                                      const std::function<double(double)>& eta_of_share) const {
+  double mean = 0.0, second = 0.0;
+  for (const auto& [n, x] : blur_at(s.cell)) {
+    const double share = 1.0 - link_.mean_a(g.mean()[n], std::max(1e-12, g.covariance()(n, n)));
+    const double e = eta_of_share(share);
+    mean += x * e, second += x * e * e;
+  }
+  return std::max(0.0, second - mean * mean);
+}
+
+double BayesLensModel::test_phi(const Stimulus& s) const {
+  const double r_f = catra::beam_radius_mm(proto_, s.dot_radius_px);
+  return std::max(1e-6, pupil_share(r_f, pupil_.mean, glm::length(xy(s.cell))));
 }
 
 BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stimulus& s, bool yes) const {
@@ -279,8 +326,7 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
   o.yes = yes;
   const glm::dvec2 c_xy = xy(s.cell);
   const double r_c = glm::length(c_xy);
-  const double r_f = catra::beam_radius_mm(proto_, s.dot_radius_px);
-  const double phi_c = std::max(1e-6, pupil_share(r_f, pupil_.mean, r_c));
+  const double phi_c = test_phi(s);
   const BayesLink L = link_;
   if (s.task == Task::kScan) {
     // eye-model.md 6, scan: delta = 1 - phi A; P(faded) = Phi((delta - theta) / sd).
@@ -289,9 +335,10 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
     if (s.dot_radius_px == 0) {
       o.u = cell_form(s.cell);
       o.F = [L, phi_c, fading_sd](double f) { return (1.0 - phi_c * (1.0 - L.a(f))) / fading_sd; };
+      if (blurred()) o.extra_eta_var = position_noise(g, s, [&](double A) { return (1.0 - phi_c * std::min(A, 1.0)) / fading_sd; });
     } else {
       double residual = 0.0;
-      o.u = wide_share_form(g, c_xy, r_f, residual);
+      o.u = share_form(g, test_weights(s), residual);
       o.F = [phi_c, fading_sd](double A) { return (1.0 - phi_c * std::clamp(A, 0.0, 1.0)) / fading_sd; };
       o.extra_eta_var = phi_c * phi_c * residual / (fading_sd * fading_sd);
     }
@@ -312,9 +359,10 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
   if (s.dot_radius_px == 0) {
     o.u = cell_form(s.cell);
     o.F = [L, weber](double f) { return L.log_share(f) / weber; };
+    if (blurred()) o.extra_eta_var = position_noise(g, s, [&](double A) { return std::log(std::clamp(A, 1e-4, 1.0)) / weber; });
   } else {
     double residual = 0.0;
-    o.u = wide_share_form(g, c_xy, r_f, residual);
+    o.u = share_form(g, test_weights(s), residual);
     o.F = [weber](double A) { return std::log(std::clamp(A, 1e-4, 1.0)) / weber; };
     const double A0 = std::clamp(g.moments(o.u).first, 0.05, 1.0);
     o.extra_eta_var = residual / (weber * weber * A0 * A0);
@@ -326,8 +374,7 @@ UniformLensQuestion BayesLensModel::uniform_question(const Stimulus& s) const {
   UniformLensQuestion q;
   const glm::dvec2 c_xy = xy(s.cell);
   const double r_c = glm::length(c_xy);
-  const double r_f = catra::beam_radius_mm(proto_, s.dot_radius_px);
-  const double phi_c = std::max(1e-6, pupil_share(r_f, pupil_.mean, r_c));
+  const double phi_c = test_phi(s);
   q.scan = s.task == Task::kScan;
   q.phi = phi_c;
   if (!q.scan) {

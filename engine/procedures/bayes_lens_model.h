@@ -12,6 +12,7 @@
 // puts them together.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <utility>
@@ -83,6 +84,21 @@ class BayesLensModel {
 
   // Takes one scan or brightness answer (every field and both grids).
   void tell(const Stimulus& stimulus, bool yes);
+  // The per-axis SD of the eye's offset (mm) at the answers told and scored
+  // from now on (bayes_eye_offset.h). Above a quarter of the node spacing a
+  // one-pixel answer keeps its cell's likelihood with the spread of its
+  // argument over where the beam may have landed added to its noise
+  // (position_noise), and a wide dot's footprint is blurred by it. Blurring
+  // the one-pixel footprint too (the answer about a weighted mean of the
+  // nearby cells, statistically linearised) was measured on the tuning
+  // drift sweep (seed 4): no better in Dice (0.82-0.87 against 0.79-0.87),
+  // worse in attenuation error at drift 0.1 (0.129 against 0.081), and the
+  // planner four times slower (p95 180 ms on e7).
+  void set_offset_sd_mm(double sd_mm) {
+    if (sd_mm != offset_sd_mm_) blur_cache_.clear();
+    offset_sd_mm_ = sd_mm;
+  }
+  double offset_sd_mm() const { return offset_sd_mm_; }
   int field_answers() const { return field_answers_; }
 
   // The likelihood of a scan or brightness answer under field g (outcome
@@ -122,10 +138,25 @@ class BayesLensModel {
   glm::dvec2 xy(Cell c) const;
 
  private:
-  // The footprint-mean share A of a wide dot under field g, statistically
-  // linearised (bayes_lens_model.cpp).
-  planner::LinearForm wide_share_form(const planner::GaussianField& g, glm::dvec2 centre, double radius_mm,
-                                      double& residual_var) const;
+  // The nodes a test beam's answer is about, with weights summing to 1: a
+  // dot of radius `radius_mm` (uniform over the nodes it covers), its edge
+  // blurred by the eye's offset (Gaussian shoulders of SD blur_sd_mm).
+  std::vector<std::pair<int, double>> footprint_weights(glm::dvec2 centre, double radius_mm, double blur_sd_mm) const;
+  // The footprint-mean share A = sum_n w_n (1 - a(f_n)) under field g,
+  // statistically linearised (bayes_lens_model.cpp).
+  planner::LinearForm share_form(const planner::GaussianField& g, const std::vector<std::pair<int, double>>& weights,
+                                 double& residual_var) const;
+  // The variance of the likelihood's argument eta over where a one-pixel
+  // beam at s.cell may have landed (the eye's offset; the nodes' expected
+  // shares under g): added to the answer's noise, so that an answer next to
+  // an edge the eye may have crossed counts for less.
+  double position_noise(const planner::GaussianField& g, const Stimulus& s,
+                        const std::function<double(double)>& eta_of_share) const;
+  // The share of stimulus s's test beam inside the pupil, at its cell.
+  double test_phi(const Stimulus& s) const;
+  // The weights of the test beam of stimulus s.
+  std::vector<std::pair<int, double>> test_weights(const Stimulus& s) const;
+  bool blurred() const { return offset_sd_mm_ > 0.25 * lattice_.stride * pitch_mm_; }
 
   Prototype proto_;
   Estimate pupil_;
@@ -140,6 +171,12 @@ class BayesLensModel {
   std::vector<planner::GaussianField> fields_;
   std::optional<UniformLensHypothesis> h0_, h2_;
   int field_answers_ = 0;
+  double offset_sd_mm_ = 0.0;
+  // Where a one-pixel beam at a cell may have landed under the current
+  // offset SD (node weights): every candidate question reads them several
+  // times per plan.
+  const std::vector<std::pair<int, double>>& blur_at(Cell c) const;
+  mutable std::map<Cell, std::vector<std::pair<int, double>>> blur_cache_;
 };
 
 }  // namespace catra

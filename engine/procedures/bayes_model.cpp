@@ -136,6 +136,8 @@ double BayesModel::p_cataract() const {
   return std::clamp(pr.h2 + pr.h1 * std::max(m.p_exists_h1(), p_max), 0.0, 1.0);
 }
 
+void BayesModel::set_offset_sd_mm(double sd_mm) { impl_->model.set_offset_sd_mm(sd_mm); }
+
 void BayesModel::tell(const Trial& trial) {
   Impl& m = *impl_;
   const Stimulus& s = trial.presented.stimulus;

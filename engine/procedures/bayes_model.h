@@ -25,6 +25,9 @@ class BayesModel {
   // The best question now, or nothing when a stopping rule holds.
   std::optional<Stimulus> plan(int trial_index);
   void tell(const Trial& trial);
+  // The per-axis SD of the eye's offset at the next answer told or planned
+  // (bayes_eye_offset.h).
+  void set_offset_sd_mm(double sd_mm);
   // Fills cells, summary and warnings.
   void fill(MapSet& maps) const;
   // Why plan() stopped ("" while it has not).

@@ -1,5 +1,7 @@
 #include "engine/procedures/bayes_strategy.h"
 
+#include <cstdio>
+
 #include "engine/optics/geometry.h"
 #include "engine/procedures/bayes_model.h"
 #include "engine/procedures/quest_method.h"
@@ -26,6 +28,7 @@ std::optional<Stimulus> BayesStrategy::next() {
     planned_ = s;
     return planned_;
   }
+  model_->set_offset_sd_mm(offset_.offset_sd_mm(last_time_s_));
   planned_ = model_->plan(trials_told_);
   if (!planned_) done_ = true;
   return planned_;
@@ -34,6 +37,8 @@ std::optional<Stimulus> BayesStrategy::next() {
 void BayesStrategy::tell(const Trial& trial) {
   ++trials_told_;
   planned_.reset();
+  offset_.tell(trial);
+  last_time_s_ = trial.session_time_s;
   if (!model_) {
     pupil_->tell(trial.presented.stimulus.ring_radius_mm, trial.response.yes);
     ++pupil_trials_;
@@ -43,6 +48,8 @@ void BayesStrategy::tell(const Trial& trial) {
     if (pupil_->done() || (pupil_trials_ >= 6 && pupil_->radius_mm().sd <= 0.07)) model_ = std::make_unique<BayesModel>(prototype_, options_, pupil_->radius_mm(), *quest_);
     return;
   }
+  // The answer was given where the eye was when the stimulus was shown.
+  model_->set_offset_sd_mm(offset_.offset_sd_mm(trial.session_time_s - trial.response.response_time_s));
   model_->tell(trial);
 }
 
@@ -58,6 +65,15 @@ MapSet BayesStrategy::maps() const {
   if (model_) {
     model_->fill(m);
     m.stop_reason = model_->stop_reason();
+    if (offset_.realignments() > 0) {
+      char line[400];
+      std::snprintf(line, sizeof line,
+                    "the eye drifted (%d realignments; about %.2f mm per sqrt(minute) from their rate): answers after "
+                    "the first count for less where the eye may have carried the beam across an edge (offset SD up to "
+                    "%.2f mm); edges are placed no better than that",
+                    offset_.realignments(), offset_.drift_mm_per_sqrt_min(), EyeOffsetModel::kRealignThresholdMm / 2);
+      m.summary.warnings.push_back(line);
+    }
   } else {
     m.summary.warnings.push_back("the session ended while measuring the pupil: no map yet");
   }

@@ -32,6 +32,13 @@
 //    threshold (prior N(0.3, 0.05^2)) and rho are inferred (latent
 //    dimensions of every field); the
 //    pupil radius comes first from its own QUEST+ posterior and enters as phi.
+//  - Eye drift (bayes_eye_offset.h): from the realignments the session
+//    records, the spread of the eye's offset at each answer; a one-pixel
+//    answer is then about the lens around its cell: its pupil share is the
+//    average over where the beam may have landed, and the spread of the
+//    likelihood's argument over those places (an edge the eye may have
+//    crossed) is added to its noise. With no realignment, answers are taken
+//    at their cells.
 //  - Inference: assumed density filtering with exact projected quadrature
 //    (planner/gaussian_field.h); `BayesInference::kLinearised` is the
 //    extended-Kalman alternative it was compared with (README).
@@ -82,6 +89,7 @@
 
 #include "engine/core/map_set.h"
 #include "engine/optics/prototype.h"
+#include "engine/procedures/bayes_eye_offset.h"
 #include "engine/procedures/measurements.h"
 #include "engine/procedures/strategy.h"
 
@@ -108,6 +116,8 @@ class BayesStrategy final : public Strategy {
   bool done_ = false;
   int trials_told_ = 0;
   int pupil_trials_ = 0;
+  EyeOffsetModel offset_;     // the eye's drift, from the realignments
+  double last_time_s_ = 0.0;  // session time after the last answer told
 };
 
 }  // namespace catra

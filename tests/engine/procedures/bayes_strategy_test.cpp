@@ -300,3 +300,34 @@ TEST(BayesStrategy, TheDefaultEyeHasBothOpacitiesFound) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+TEST(BayesStrategy, ADriftingEyeIsModelledFromItsRealignmentsAlone) {
+  // e7 drifts (0.1 mm per sqrt(minute)): the strategy learns the drift from
+  // the realignments its trials record, says so, and a strategy told the
+  // same trials without planning them has the same maps (the drift state is
+  // a function of the trials).
+  const Prototype proto = *builtin_prototype("phone");
+  const SessionOptions o = bayes_options(proto, 3);
+  const BayesRun a = run("e7-spots-tired", "phone", o, 300);
+  int realigned = 0;
+  for (const Trial& t : a.trials) realigned += t.response.realigned;
+  ASSERT_GT(realigned, 0);
+  bool said = false;
+  for (const std::string& w : a.maps.summary.warnings) said = said || w.find("the eye drifted") != std::string::npos;
+  EXPECT_TRUE(said);
+  auto fresh = make_strategy(proto, o);
+  ASSERT_TRUE(fresh.ok());
+  for (const Trial& t : a.trials) fresh.value()->tell(t);
+  const MapSet m = fresh.value()->maps();
+  ASSERT_EQ(m.cells.size(), a.maps.cells.size());
+  for (std::size_t k = 0; k < m.cells.size(); ++k) {
+    EXPECT_EQ(m.cells[k].p_opaque, a.maps.cells[k].p_opaque);
+    EXPECT_EQ(m.cells[k].attenuation->mean, a.maps.cells[k].attenuation->mean);
+  }
+}
+
+}  // namespace
+}  // namespace catra
