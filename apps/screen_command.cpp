@@ -48,6 +48,7 @@ struct ScreenArgs {
   double criterion = 0.2;
   std::string display;  // empty: the observer's own (none, offscreen for through-display, window for a person)
   int scan_points = 0;
+  int catch_every = 0;
   double scan_dwell_s = 0.5;
   int pace_ms = 0;
   int far_monitor = 0;
@@ -86,6 +87,16 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   o << "  cataract present   " << (m.summary.cataract_outcome == "refer" ? "cannot tell: refer" : (m.summary.cataract_decision ? "yes" : "no"))
     << std::setprecision(3) << " (P = " << m.summary.cataract_p << ")\n" << std::setprecision(2);
   if (!m.stop_reason.empty()) o << "  stopped because    " << m.stop_reason << "\n";
+  if (m.reliability && m.reliability->confident > 0) {
+    const Reliability& r = *m.reliability;
+    o << "  reliability        " << r.contradicted << " of " << r.confident
+      << " answers the model was sure of went the other way (" << std::setprecision(1)
+      << r.expected_contradicted << " expected)\n" << std::setprecision(2);
+    if (r.catch_fp_shown + r.catch_fn_shown > 0) {
+      o << "  catch trials       false positives " << r.catch_fp_failed << " of " << r.catch_fp_shown
+        << ", false negatives " << r.catch_fn_failed << " of " << r.catch_fn_shown << "\n";
+    }
+  }
   int total = 0;
   std::string parts;
   for (Task t : kAllTasks) {
@@ -179,6 +190,7 @@ int run_screen(const ScreenArgs& a) {
     }
     options.scan_points = a.scan_points;
     options.scan_dwell_s = a.scan_dwell_s;
+    options.bayes.catch_every = a.catch_every;
     if (Status s = options.validate(proto); !s.ok()) return bad_input(s.error().message);
     // Refuse an unknown strategy before anything is written.
     if (auto s = make_strategy(proto, options); !s.ok()) return bad_input(s.error().message);
@@ -351,6 +363,11 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--bayes-inference", a->bayes_inference, "bayes: quadrature (exact projected ADF) | linearised (EKF)")
       ->check(CLI::IsMember(inferences))
       ->capture_default_str();
+  cmd->add_option("--catch-every", a->catch_every,
+                  "bayes: a catch trial every N answers (a scan at a clear cell, or one beyond the pupil's edge), "
+                  "their failures reported as the person's reliability; 0: none")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
   cmd->add_option("--display", a->display,
@@ -371,7 +388,7 @@ CommandRun add_screen_command(CLI::App& app) {
   CLI::Option* resume = cmd->get_option("--resume");
   for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
                            "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
-                           "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference"}) {
+                           "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference", "--catch-every"}) {
     resume->excludes(cmd->get_option(name));
   }
   return [a]() { return run_screen(*a); };

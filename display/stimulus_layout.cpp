@@ -228,6 +228,7 @@ Presented StimulusLayout::shown_with(const Stimulus& s, const std::vector<std::p
       o.dot_radius_px = s.dot_radius_px;
       o.luminance_rel = level(s.luminance_rel);
       o.dwell_s = s.dwell_s;
+      o.catch_trial = s.catch_trial;  // why it is asked, not what is drawn: passed on
       break;
     case Task::kBrightness:
       o.cell = s.cell;

@@ -217,6 +217,10 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     };
     CATRA_TRY(read_named("bayes_prior", parse_bayes_prior, s.session.bayes.prior));
     CATRA_TRY(read_named("bayes_inference", parse_bayes_inference, s.session.bayes.inference));
+    auto catches = se.integer("catch_every");
+    CATRA_TRY(catches);
+    s.session.bayes.catch_every = static_cast<int>(catches.value().value_or(0));
+    if (Status st = s.session.bayes.validate(); !st.ok()) return se.error("catch_every", st.error().message);
     auto targets = se.string("targets");
     CATRA_TRY(targets);
     if (targets.value()) {

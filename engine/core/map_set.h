@@ -42,6 +42,29 @@ struct MapSummary {
   std::vector<std::string> warnings;
 };
 
+// The person's reliability as the answers show it (strategy bayes; absent
+// for the other strategies and for truth maps). Automated perimetry checks
+// a person with catch trials (Humphrey's false positives and negatives);
+// here every answer the model predicted with 95% or more, from the answers
+// before it, is such a check: "contradicted" when it came out the other way.
+// A rate well above the expected one (the sum of the predicted
+// probabilities of contradiction) says the person's answers, or the model of
+// them, are less reliable than the likelihood assumes.
+struct Reliability {
+  int confident = 0;               // answers predicted at >= 95% either way
+  int contradicted = 0;            // of those, answered the other way
+  double expected_contradicted = 0.0;
+  int scan_confident_clear = 0;    // scans predicted "clear" at >= 95%
+  int scan_false_faded = 0;        // ... answered "faded" (a false positive)
+  int scan_confident_faded = 0;    // scans predicted "faded" at >= 95%
+  int scan_false_clear = 0;        // ... answered "clear" (a false negative)
+  // Explicit catch trials (BayesOptions::catch_every; Stimulus::catch_trial).
+  int catch_fp_shown = 0;   // scans at a cell believed clear
+  int catch_fp_failed = 0;  // ... answered "faded"
+  int catch_fn_shown = 0;   // scans beyond the pupil's edge
+  int catch_fn_failed = 0;  // ... answered "clear"
+};
+
 struct PlannerTiming {
   double mean_ms = 0.0;
   double p95_ms = 0.0;
@@ -64,6 +87,7 @@ struct MapSet {
   int realignments = 0;
   double duration_s = 0.0;
   std::optional<PlannerTiming> planner_ms;
+  std::optional<Reliability> reliability;
   // Why the session ended: the strategy's own stopping rule ("targets met",
   // "no opacity at 95%", ...), or the budget ("max-responses",
   // "max-minutes"). Empty for truth maps.

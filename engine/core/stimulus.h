@@ -48,6 +48,12 @@ struct Stimulus {
   // scan: an automatic scan position that passes by itself after this dwell
   // time when the person does not press (eye-model.md 6).
   double dwell_s = 0.5;
+  // scan: a catch trial (strategy bayes, BayesOptions::catch_every), asked
+  // to check the person rather than the lens: a dot at a cell believed clear
+  // (a "faded" answer is a false positive) or one beyond the pupil's edge,
+  // which the iris blocks (a "clear" answer is a false negative). Logged as
+  // "catch_trial": true; absent otherwise.
+  bool catch_trial = false;
 
   // contrast: Landolt C at this display contrast, opening at `orientation`
   // (0 .. n_orientations-1).

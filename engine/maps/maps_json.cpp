@@ -63,6 +63,20 @@ ordered_json maps_to_json(const MapSet& m) {
     j["realignments"] = m.realignments;
     j["duration_s"] = m.duration_s;
   }
+  if (m.reliability) {
+    const Reliability& r = *m.reliability;
+    j["reliability"] = ordered_json{{"confident", r.confident},
+                                    {"contradicted", r.contradicted},
+                                    {"expected_contradicted", r.expected_contradicted},
+                                    {"scan_confident_clear", r.scan_confident_clear},
+                                    {"scan_false_faded", r.scan_false_faded},
+                                    {"scan_confident_faded", r.scan_confident_faded},
+                                    {"scan_false_clear", r.scan_false_clear},
+                                    {"catch_fp_shown", r.catch_fp_shown},
+                                    {"catch_fp_failed", r.catch_fp_failed},
+                                    {"catch_fn_shown", r.catch_fn_shown},
+                                    {"catch_fn_failed", r.catch_fn_failed}};
+  }
   if (m.planner_ms) {
     j["planner_ms"] = ordered_json{{"mean", m.planner_ms->mean_ms}, {"p95", m.planner_ms->p95_ms}, {"max", m.planner_ms->max_ms}};
   }
@@ -185,6 +199,22 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
   }
   if (j.contains("realignments") && j["realignments"].is_number_integer()) m.realignments = j["realignments"].get<int>();
   if (j.contains("duration_s") && j["duration_s"].is_number()) m.duration_s = j["duration_s"].get<double>();
+  if (j.contains("reliability") && j["reliability"].is_object()) {
+    const json& r = j["reliability"];
+    Reliability out;
+    out.confident = r.value("confident", 0);
+    out.contradicted = r.value("contradicted", 0);
+    out.expected_contradicted = r.value("expected_contradicted", 0.0);
+    out.scan_confident_clear = r.value("scan_confident_clear", 0);
+    out.scan_false_faded = r.value("scan_false_faded", 0);
+    out.scan_confident_faded = r.value("scan_confident_faded", 0);
+    out.scan_false_clear = r.value("scan_false_clear", 0);
+    out.catch_fp_shown = r.value("catch_fp_shown", 0);
+    out.catch_fp_failed = r.value("catch_fp_failed", 0);
+    out.catch_fn_shown = r.value("catch_fn_shown", 0);
+    out.catch_fn_failed = r.value("catch_fn_failed", 0);
+    m.reliability = out;
+  }
   return m;
 } catch (const json::exception& e) {
   // A value of the wrong type somewhere the checks above do not look.

@@ -155,12 +155,21 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
               P::kFadingThresholdSd, ulm);
 }
 
-void BayesLensModel::tell(const Stimulus& s, bool yes) {
+double BayesLensModel::tell(const Stimulus& s, bool yes) {
   ++field_answers_;
-  for (auto& g : fields_) g.update(observation(g, s, yes), update_method_);
+  const HypothesisProbabilities pr = hypothesis_probabilities();
+  const std::vector<double> w = field_weights();
   const UniformLensQuestion q = uniform_question(s);
+  // Each update returns log P(this answer | the answers before).
+  double p1 = 0.0;
+  for (std::size_t k = 0; k < fields_.size(); ++k) {
+    p1 += w[k] * std::exp(fields_[k].update(observation(fields_[k], s, yes), update_method_));
+  }
+  const double p_yes0 = h0_->predictive_p_yes(q), p_yes2 = h2_->predictive_p_yes(q);
   h0_->update(q, yes);
   h2_->update(q, yes);
+  const double p_yes1 = yes ? p1 : 1.0 - p1;
+  return std::clamp(pr.h0 * p_yes0 + pr.h1 * p_yes1 + pr.h2 * p_yes2, 0.0, 1.0);
 }
 
 std::vector<double> BayesLensModel::field_weights() const {

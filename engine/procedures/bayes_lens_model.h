@@ -82,8 +82,10 @@ class BayesLensModel {
  public:
   BayesLensModel(const Prototype& prototype, const SessionOptions& options, Estimate pupil_radius_mm);
 
-  // Takes one scan or brightness answer (every field and both grids).
-  void tell(const Stimulus& stimulus, bool yes);
+  // Takes one scan or brightness answer (every field and both grids);
+  // returns P(yes) as predicted before it, mixed over the hypotheses and
+  // the length scales.
+  double tell(const Stimulus& stimulus, bool yes);
   // The per-axis SD of the eye's offset (mm) at the answers told and scored
   // from now on (bayes_eye_offset.h). Above a quarter of the node spacing a
   // one-pixel answer keeps its cell's likelihood with the spread of its

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include <boost/math/distributions/poisson.hpp>
 #include <glm/geometric.hpp>
 
 #include "engine/core/rng.h"
@@ -99,6 +100,21 @@ struct BayesModel::Impl {
     return miss.run(model, std::vector<bool>(model.lattice().size(), true)).p_exists;
   }
 
+  // The implicit catch trials (Reliability, map_set.h).
+  Reliability reliability;
+  void count_reliability(Task task, double p_yes, bool yes) {
+    constexpr double kConfident = 0.95;
+    const bool sure_yes = p_yes >= kConfident, sure_no = p_yes <= 1.0 - kConfident;
+    if (!sure_yes && !sure_no) return;
+    const bool contradicted = sure_yes != yes;
+    ++reliability.confident;
+    reliability.contradicted += contradicted;
+    reliability.expected_contradicted += sure_yes ? 1.0 - p_yes : p_yes;
+    if (task != Task::kScan) return;
+    if (sure_no) ++reliability.scan_confident_clear, reliability.scan_false_faded += contradicted;
+    if (sure_yes) ++reliability.scan_confident_faded, reliability.scan_false_clear += contradicted;
+  }
+
   void run_miss_check(const std::vector<bool>& called_opaque, double pi1, double pi2, const NodeStats& sp);
   // The dual LCD's PSF and contrast measurements worth a trial now; clears
   // `targets_met` where one has not reached its target.
@@ -143,7 +159,20 @@ void BayesModel::tell(const Trial& trial) {
   const Stimulus& s = trial.presented.stimulus;
   const Response& r = trial.response;
   if (s.task == Task::kScan || s.task == Task::kBrightness) {
-    m.model.tell(s, r.yes);
+    const double p_yes = m.model.tell(s, r.yes);
+    if (s.catch_trial) {
+      // Which kind: beyond the pupil's edge (mostly outside it: expected
+      // "faded") or at a clear cell (expected "clear").
+      const double phi = pupil_share(m.model.beam_radius_mm(), m.model.pupil_radius_mm().mean,
+                                     glm::length(m.model.xy(s.cell)));
+      if (phi < 0.5) {
+        ++m.reliability.catch_fn_shown, m.reliability.catch_fn_failed += !r.yes;
+      } else {
+        ++m.reliability.catch_fp_shown, m.reliability.catch_fp_failed += r.yes;
+      }
+      return;
+    }
+    m.count_reliability(s.task, p_yes, r.yes);
     return;
   }
   if (s.task == Task::kPsf) {
@@ -324,6 +353,26 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   }
 
   const auto refs = reference_cells(model, st);
+
+  // --- A catch trial when one is due (BayesOptions::catch_every) ---
+  if (b.catch_every > 0 && model.field_answers() % b.catch_every == b.catch_every - 1) {
+    const Reliability& r = m.reliability;
+    Stimulus s;
+    s.task = Task::kScan;
+    s.catch_trial = true;
+    s.dwell_s = m.opts.scan_dwell_s;
+    if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0) {
+      s.cell = refs.front().second;  // the most trusted clear cell
+    } else {
+      // Beyond the edge: three pupil SDs and a beam past the estimated
+      // radius, at a new angle each time (the golden angle).
+      const double R = model.pupil_radius_mm().mean + 3.0 * model.pupil_radius_mm().sd +
+                       2.0 * model.beam_radius_mm() + model.pitch_mm();
+      const double angle = 2.39996323 * r.catch_fn_shown;
+      s.cell = pixel_from_lens(m.proto, R * glm::dvec2(std::cos(angle), std::sin(angle)));
+    }
+    return s;
+  }
 
   // --- Node weights of the look-ahead (bayes_strategy.h) ---
   // Targets of the maps (the PSF and contrast ones are checked below).
@@ -507,6 +556,41 @@ void BayesModel::fill(MapSet& out) const {
     out.summary.warnings.push_back(std::string("P(an opacity lies where the maps say clear) = ") + buf +
                                    " at the last check: the answers could not rule it out (a region near the "
                                    "criterion, or one whose level rests on the person's own parameters); retest or refer");
+  }
+  out.reliability = m.reliability;
+  {
+    // Automated perimetry's rule of thumb (Humphrey): false positives over
+    // 15% or false negatives over 33% make a test unreliable; here once at
+    // least five catches of the kind were shown.
+    const Reliability& r = m.reliability;
+    auto rate = [](int failed, int shown) { return shown > 0 ? static_cast<double>(failed) / shown : 0.0; };
+    const bool fp = r.catch_fp_shown >= 5 && rate(r.catch_fp_failed, r.catch_fp_shown) > 0.15;
+    const bool fn = r.catch_fn_shown >= 5 && rate(r.catch_fn_failed, r.catch_fn_shown) > 0.33;
+    if (fp || fn) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "unreliable answers: %d of %d false-positive catches and %d of %d false-negative catches failed "
+                    "(perimetry's limits 15%% and 33%%): retest",
+                    r.catch_fp_failed, r.catch_fp_shown, r.catch_fn_failed, r.catch_fn_shown);
+      out.summary.warnings.push_back(buf);
+    }
+  }
+  {
+    // More contradictions of confident predictions than chance allows: a
+    // one-sided Poisson test at 1% on the expected count (the sum of the
+    // predicted probabilities of contradiction; the answers' outcomes are
+    // nearly independent given the belief before each).
+    const Reliability& r = m.reliability;
+    if (r.contradicted >= 3 && r.expected_contradicted > 0.0 &&
+        boost::math::cdf(boost::math::complement(boost::math::poisson_distribution<>(r.expected_contradicted),
+                                                 static_cast<double>(r.contradicted - 1))) < 0.01) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "the person contradicted %d of %d answers the model was sure of (%.1f expected): their answers, or "
+                    "the model of them, are less reliable than the likelihood assumes, so the SDs may be too small",
+                    r.contradicted, r.confident, r.expected_contradicted);
+      out.summary.warnings.push_back(buf);
+    }
   }
   const int wide = static_cast<int>(m.halo_wide.size());
   if (wide > 0) {

@@ -103,6 +103,9 @@ Status BayesOptions::validate() const {
       return Error{std::string("bayes target ") + name + ": must be in (0, 1) (got " + format_number(v) + ")"};
     }
   }
+  if (catch_every < 0 || catch_every == 1) {
+    return Error{"bayes catch_every: must be 0 (no catch trials) or at least 2 (got " + std::to_string(catch_every) + ")"};
+  }
   return {};
 }
 

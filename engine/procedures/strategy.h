@@ -53,8 +53,16 @@ struct BayesOptions {
   double target_beta_sd = 0.05;
   double target_log_sigma_sd = 0.15;
   double target_contrast_sd = 0.02;
+  // A catch trial every this many scan and brightness answers (0: none):
+  // alternately a scan at the most trusted clear cell (false-positive
+  // catch) and one beyond the pupil's edge (false-negative catch), as
+  // automated perimetry checks a person. They are answers like any other
+  // (their likelihoods are exact), and their failures are the person's
+  // reliability indices in maps.json.
+  int catch_every = 0;
 
-  // Targets in (0, 1); the message names the target.
+  // Targets in (0, 1), catch_every >= 0 (or 1 would ask nothing else: >= 2);
+  // the message names the field.
   Status validate() const;
 };
 

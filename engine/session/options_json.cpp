@@ -23,6 +23,7 @@ nlohmann::ordered_json options_to_json(const SessionOptions& o) {
   j["targets"] = {{"opacity", b.target_misclassified_share}, {"attenuation", b.target_attenuation_sd},
                   {"psf_beta", b.target_beta_sd}, {"psf_log_sigma", b.target_log_sigma_sd},
                   {"contrast", b.target_contrast_sd}};
+  if (b.catch_every > 0) j["catch_every"] = b.catch_every;  // absent: none (and in logs before catch trials)
   return j;
 }
 
@@ -64,6 +65,8 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
     o.bayes.target_log_sigma_sd = t.at("psf_log_sigma").get<double>();
     o.bayes.target_contrast_sd = t.at("contrast").get<double>();
   }
+  o.bayes.catch_every = j.value("catch_every", 0);
+  if (Status s = o.bayes.validate(); !s.ok()) return Error{"session log: options: " + s.error().message};
   return o;
 } catch (const nlohmann::json::exception& e) {
   return Error{std::string("session log: malformed options (") + e.what() + ")"};

@@ -17,6 +17,7 @@ ordered_json stimulus_to_json(const Stimulus& s) {
       j["dot_radius_px"] = s.dot_radius_px;
       j["luminance_rel"] = s.luminance_rel;
       j["dwell_s"] = s.dwell_s;
+      if (s.catch_trial) j["catch_trial"] = true;
       break;
     case Task::kBrightness:
       j["cell"] = {s.cell.i, s.cell.j};
@@ -93,6 +94,7 @@ Result<Stimulus> stimulus_from_json(const json& j) try {
   s.reference_cell = cell_of(j, "reference_cell");
   s.reference_luminance_rel = j.value("reference_luminance_rel", 1.0);
   s.dwell_s = j.value("dwell_s", 0.5);
+  s.catch_trial = j.value("catch_trial", false);
   s.contrast = j.value("contrast", 0.0);
   s.orientation = j.value("orientation", 0);
   s.n_orientations = j.value("n_orientations", 4);

@@ -38,7 +38,7 @@ TEST(Cli, ScreenWithBadEyeNamesFileAndKey) {
 
 TEST(Cli, ScreenRefusesAnUnknownBayesOptionByName) {
   const std::string dir = test::temp_dir("cli-screen-bad-bayes");
-  for (const std::string opt : {"--bayes-prior flat", "--bayes-inference magic"}) {
+  for (const std::string opt : {"--bayes-prior flat", "--bayes-inference magic", "--catch-every -3"}) {
     auto r = run_catra("screen " + opt + " --out " + q(dir + "/out") + " --quiet");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_TRUE(contains(r.err, opt.substr(0, opt.find(' ')))) << r.err;

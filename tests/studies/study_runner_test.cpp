@@ -160,17 +160,20 @@ TEST(StudyFile, RulesNameTheKey) {
   bad(screening + "[session]\nbayes_inference = \"magic\"\n", "`session.bayes_inference`");
   bad(screening + "[session]\ntargets = \"attenuation=2\"\n", "`session.targets`");
   bad(screening + "[session]\ntargets = \"size=0.1\"\n", "`session.targets`");
+  bad(screening + "[session]\ncatch_every = 1\n", "`session.catch_every`");
+  bad(screening + "[session]\ncatch_every = -4\n", "`session.catch_every`");
 }
 
 TEST(StudyFile, SessionTableTakesTheBayesOptions) {
   auto s = parse_study_toml(
       "name = \"x\"\nanalyses = [\"screening\"]\n[cohort]\nsize = 2\n[session]\nbayes_prior = \"density\"\n"
-      "bayes_inference = \"linearised\"\ntargets = \"attenuation=0.03\"\n",
+      "bayes_inference = \"linearised\"\ntargets = \"attenuation=0.03\"\ncatch_every = 20\n",
       "s.toml");
   ASSERT_TRUE(s.ok()) << s.error().message;
   EXPECT_EQ(s.value().session.bayes.prior, BayesPrior::kDensity);
   EXPECT_EQ(s.value().session.bayes.inference, BayesInference::kLinearised);
   EXPECT_EQ(s.value().session.bayes.target_attenuation_sd, 0.03);
+  EXPECT_EQ(s.value().session.bayes.catch_every, 20);
 }
 
 TEST(StudyFile, EveryExampleStudyParses) {

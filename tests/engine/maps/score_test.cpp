@@ -135,6 +135,7 @@ TEST(MapsJson, RoundTripAndSchema) {
   m.responses = std::map<std::string, int>{{"scan", 5}};
   m.duration_s = 3.5;
   m.planner_ms = PlannerTiming{1, 2, 3};
+  m.reliability = Reliability{40, 3, 1.25, 20, 1, 5, 2};
   const std::string dir = test::temp_dir("maps-json");
   ASSERT_TRUE(write_maps_file(m, dir + "/maps.json").ok());
   const nlohmann::json j = nlohmann::json::parse(test::read_text(dir + "/maps.json"));
@@ -154,6 +155,11 @@ TEST(MapsJson, RoundTripAndSchema) {
   EXPECT_EQ(j["stop_reason"], "targets met");
   EXPECT_EQ(back->summary.cataract_outcome, "present");
   EXPECT_EQ(back->stop_reason, "targets met");
+  EXPECT_EQ(j["reliability"]["contradicted"], 3);
+  ASSERT_TRUE(back->reliability.has_value());
+  EXPECT_EQ(back->reliability->confident, 40);
+  EXPECT_DOUBLE_EQ(back->reliability->expected_contradicted, 1.25);
+  EXPECT_EQ(back->reliability->scan_false_clear, 2);
   // Bad files are named with the key and the rule.
   test::write_text(dir + "/bad.json", R"({"schema": "catra.maps/1", "pupil_radius_mm": {"mean": 2, "sd": 0},
     "grid": {"pitch_mm": 0.1, "beam_radius_mm": 0.05}, "cells": [{"x_mm": 0, "y_mm": 0, "p_opaque": 2}]})");

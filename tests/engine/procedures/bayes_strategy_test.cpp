@@ -331,3 +331,98 @@ TEST(BayesStrategy, ADriftingEyeIsModelledFromItsRealignmentsAlone) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+// A session of e3-cortical on the phone with the person's lapse rate set
+// and a catch trial every 10 answers.
+struct ReliabilityRun {
+  MapSet maps;
+  std::vector<Trial> trials;
+};
+
+ReliabilityRun reliability_run(double lapse_rate) {
+  auto eye = load_eye_file(test::eye_path("e3-cortical"));
+  EXPECT_TRUE(eye.ok());
+  eye.value().observer.lapse_rate = lapse_rate;
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto, 4);
+  o.bayes.catch_every = 10;
+  auto s = make_strategy(proto, o);
+  DirectDisplay display(proto);
+  StandardObserver observer(eye.value(), proto, o.seed);
+  ReliabilityRun r;
+  for (int k = 0; k < 700; ++k) {
+    auto stim = s.value()->next();
+    if (!stim) break;
+    Trial t;
+    t.index = k;
+    t.presented = display.present(*stim);
+    t.response = observer.respond(t.presented, t.index);
+    t.session_time_s = observer.session_time_s();
+    s.value()->tell(t);
+    r.trials.push_back(t);
+  }
+  r.maps = s.value()->maps();
+  return r;
+}
+
+bool warns_unreliable(const MapSet& m) {
+  for (const std::string& w : m.summary.warnings) {
+    if (w.find("less reliable than the likelihood assumes") != std::string::npos) return true;
+    if (w.find("unreliable answers") != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(BayesStrategy, CatchTrialsMeasureThePersonsReliability) {
+  const ReliabilityRun careful = reliability_run(0.0);
+  const ReliabilityRun careless = reliability_run(0.4);
+  for (const ReliabilityRun* run : {&careful, &careless}) {
+    ASSERT_TRUE(run->maps.reliability.has_value());
+    const Reliability& r = *run->maps.reliability;
+    // One catch in ten scan and brightness answers, the two kinds in turn,
+    // each named in the log.
+    int catches = 0, field = 0;
+    for (const Trial& t : run->trials) {
+      catches += t.presented.stimulus.catch_trial;
+      field += t.presented.stimulus.task == Task::kScan || t.presented.stimulus.task == Task::kBrightness;
+    }
+    EXPECT_EQ(catches, r.catch_fp_shown + r.catch_fn_shown);
+    EXPECT_EQ(catches, field / 10);
+    EXPECT_LE(std::abs(r.catch_fp_shown - r.catch_fn_shown), 1);
+    EXPECT_LE(r.contradicted, r.confident);
+    EXPECT_LE(r.scan_false_faded, r.scan_confident_clear);
+    EXPECT_LE(r.scan_false_clear, r.scan_confident_faded);
+  }
+  // A careful person fails no catch (a beam beyond the pupil's edge is
+  // blocked, one at a clear cell does not fade: the model gives both at
+  // 1 - 1e-4 or closer); one who answers at random 40% of the time fails
+  // 20% of them: about 130 catches, SD 0.035, tolerance 3 SDs.
+  const Reliability& a = *careful.maps.reliability;
+  EXPECT_EQ(a.catch_fp_failed + a.catch_fn_failed, 0);
+  EXPECT_FALSE(warns_unreliable(careful.maps));
+  const Reliability& b = *careless.maps.reliability;
+  const double failed = static_cast<double>(b.catch_fp_failed + b.catch_fn_failed) / (b.catch_fp_shown + b.catch_fn_shown);
+  EXPECT_NEAR(failed, 0.2, 3 * std::sqrt(0.2 * 0.8 / (b.catch_fp_shown + b.catch_fn_shown)));
+  EXPECT_TRUE(warns_unreliable(careless.maps));
+
+  // The counts are a function of the trials: a strategy told them without
+  // planning has the same.
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto, 4);
+  o.bayes.catch_every = 10;
+  auto fresh = make_strategy(proto, o);
+  ASSERT_TRUE(fresh.ok());
+  for (const Trial& t : careless.trials) fresh.value()->tell(t);
+  const MapSet m = fresh.value()->maps();
+  ASSERT_TRUE(m.reliability.has_value());
+  EXPECT_EQ(m.reliability->catch_fp_failed, b.catch_fp_failed);
+  EXPECT_EQ(m.reliability->catch_fn_failed, b.catch_fn_failed);
+  EXPECT_EQ(m.reliability->contradicted, b.contradicted);
+  EXPECT_DOUBLE_EQ(m.reliability->expected_contradicted, b.expected_contradicted);
+}
+
+}  // namespace
+}  // namespace catra

@@ -2,6 +2,9 @@
 // round trips, the contrast target, and logs written before it was recorded.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include "engine/session/options_json.h"
 #include "engine/session/trial_json.h"
 
 namespace catra {
@@ -47,6 +50,40 @@ TEST(TrialJson, AnUnknownTargetIsRefusedByName) {
   auto r = stimulus_from_json(j);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("contrast_target"), std::string::npos) << r.error().message;
+}
+
+}  // namespace
+}  // namespace catra
+
+namespace catra {
+namespace {
+
+TEST(TrialJson, CatchTrialRoundTripsAndIsAbsentOtherwise) {
+  Stimulus s;
+  s.task = Task::kScan;
+  s.cell = {-7, 4};
+  s.catch_trial = true;
+  auto back = stimulus_from_json(stimulus_to_json(s));
+  ASSERT_TRUE(back.ok());
+  EXPECT_TRUE(back.value().catch_trial);
+  EXPECT_TRUE(same_stimulus(back.value(), s));
+  s.catch_trial = false;
+  EXPECT_FALSE(stimulus_to_json(s).contains("catch_trial"));  // logs of sessions without catches are unchanged
+  EXPECT_FALSE(same_stimulus(back.value(), s));
+}
+
+TEST(OptionsJson, CatchEveryRoundTripsAndIsValidated) {
+  SessionOptions o;
+  o.bayes.catch_every = 12;
+  auto back = options_from_json(nlohmann::json::parse(options_to_json(o).dump()));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back.value().bayes.catch_every, 12);
+  EXPECT_FALSE(options_to_json(SessionOptions{}).contains("catch_every"));
+  nlohmann::json j = options_to_json(o);
+  j["catch_every"] = 1;
+  auto bad = options_from_json(j);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("catch_every"), std::string::npos) << bad.error().message;
 }
 
 }  // namespace
