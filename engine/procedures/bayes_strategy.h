@@ -39,6 +39,10 @@
 //    likelihood's argument over those places (an edge the eye may have
 //    crossed) is added to its noise. With no realignment, answers are taken
 //    at their cells.
+//  - The person's reliability (map_set.h, Reliability): answers predicted
+//    at 95% that went the other way, and with BayesOptions::catch_every the
+//    explicit catch trials (a scan at the most trusted clear cell, one
+//    beyond the pupil's edge) planned in bayes_model.cpp.
 //  - Inference: assumed density filtering with exact projected quadrature
 //    (planner/gaussian_field.h); `BayesInference::kLinearised` is the
 //    extended-Kalman alternative it was compared with (README).
