@@ -56,6 +56,23 @@ BayesRun run(const std::string& eye_name, const std::string& prototype) {
   return run(eye_name, prototype, bayes_options(*builtin_prototype(prototype)));
 }
 
+// The maps of a fresh strategy told `trials` without planning them (what a
+// resumed or replayed session rebuilds).
+MapSet told_only(const Prototype& proto, const SessionOptions& o, const std::vector<Trial>& trials) {
+  auto fresh = make_strategy(proto, o);
+  EXPECT_TRUE(fresh.ok());
+  for (const Trial& t : trials) fresh.value()->tell(t);
+  return fresh.value()->maps();
+}
+
+void expect_same_field_maps(const MapSet& m, const MapSet& a) {
+  ASSERT_EQ(m.cells.size(), a.cells.size());
+  for (std::size_t k = 0; k < m.cells.size(); ++k) {
+    EXPECT_EQ(m.cells[k].p_opaque, a.cells[k].p_opaque);
+    EXPECT_EQ(m.cells[k].attenuation->mean, a.cells[k].attenuation->mean);
+  }
+}
+
 int count(const BayesRun& r, Task task) {
   int n = 0;
   for (const Trial& t : r.trials) n += t.presented.stimulus.task == task;
@@ -188,14 +205,10 @@ TEST(BayesStrategy, EachTrialNamesItsMeasurementSoTellNeedsNoPlan) {
   }
   ASSERT_GT(clear_lens, 0);
   ASSERT_GT(cell, 0);
-  auto fresh = make_strategy(proto, o);
-  ASSERT_TRUE(fresh.ok());
-  for (const Trial& t : a.trials) fresh.value()->tell(t);
-  const MapSet m = fresh.value()->maps();
+  const MapSet m = told_only(proto, o, a.trials);
+  expect_same_field_maps(m, a.maps);
   ASSERT_EQ(m.cells.size(), a.maps.cells.size());
   for (std::size_t k = 0; k < m.cells.size(); ++k) {
-    EXPECT_EQ(m.cells[k].p_opaque, a.maps.cells[k].p_opaque);
-    EXPECT_EQ(m.cells[k].attenuation->mean, a.maps.cells[k].attenuation->mean);
     EXPECT_EQ(m.cells[k].psf_beta->mean, a.maps.cells[k].psf_beta->mean);
     EXPECT_EQ(m.cells[k].contrast_threshold->mean, a.maps.cells[k].contrast_threshold->mean);
   }
@@ -318,15 +331,7 @@ TEST(BayesStrategy, ADriftingEyeIsModelledFromItsRealignmentsAlone) {
   bool said = false;
   for (const std::string& w : a.maps.summary.warnings) said = said || w.find("the eye drifted") != std::string::npos;
   EXPECT_TRUE(said);
-  auto fresh = make_strategy(proto, o);
-  ASSERT_TRUE(fresh.ok());
-  for (const Trial& t : a.trials) fresh.value()->tell(t);
-  const MapSet m = fresh.value()->maps();
-  ASSERT_EQ(m.cells.size(), a.maps.cells.size());
-  for (std::size_t k = 0; k < m.cells.size(); ++k) {
-    EXPECT_EQ(m.cells[k].p_opaque, a.maps.cells[k].p_opaque);
-    EXPECT_EQ(m.cells[k].attenuation->mean, a.maps.cells[k].attenuation->mean);
-  }
+  expect_same_field_maps(told_only(proto, o, a.trials), a.maps);
 }
 
 }  // namespace
@@ -413,10 +418,7 @@ TEST(BayesStrategy, CatchTrialsMeasureThePersonsReliability) {
   const Prototype proto = *builtin_prototype("phone");
   SessionOptions o = bayes_options(proto, 4);
   o.bayes.catch_every = 10;
-  auto fresh = make_strategy(proto, o);
-  ASSERT_TRUE(fresh.ok());
-  for (const Trial& t : careless.trials) fresh.value()->tell(t);
-  const MapSet m = fresh.value()->maps();
+  const MapSet m = told_only(proto, o, careless.trials);
   ASSERT_TRUE(m.reliability.has_value());
   EXPECT_EQ(m.reliability->catch_fp_failed, b.catch_fp_failed);
   EXPECT_EQ(m.reliability->catch_fn_failed, b.catch_fn_failed);
