@@ -7,7 +7,7 @@
 // the phone p95 <= 20 ms and max <= 100 ms at every pupil up to a dilated
 // 4 mm radius (about 2,600 cells), so the phone also runs with the eye's
 // pupil set to 2.6, 3.2 and 4 mm (nodes on every other cell: more than
-// 1,300 nodes on a one-cell lattice).
+// 1,300 nodes on a one-cell lattice); and with a drifting eye.
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -23,7 +23,8 @@ namespace catra {
 namespace {
 
 void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const char* eye_path, int max_responses,
-                          double pupil_radius_mm, BayesPrior prior = BayesPrior::kSparse) {
+                          double pupil_radius_mm, BayesPrior prior = BayesPrior::kSparse,
+                          double drift_mm_per_sqrt_min = 0.0) {
   const Prototype p = *builtin_prototype(prototype);
   auto eye = load_eye_file(eye_path);
   if (!eye.ok()) {
@@ -31,6 +32,7 @@ void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const 
     return;
   }
   if (pupil_radius_mm > 0.0) eye.value().pupil_radius_mm = pupil_radius_mm;
+  eye.value().observer.drift_mm_per_sqrt_min = drift_mm_per_sqrt_min;
   std::vector<double> ms;
   for (auto _ : state) {
     SessionOptions o;
@@ -49,6 +51,7 @@ void BM_BayesNextQuestion(benchmark::State& state, const char* prototype, const 
       t.index = n;
       t.presented = display.present(*s);
       t.response = observer.respond(t.presented, n);
+      t.session_time_s = observer.session_time_s();  // the drift model reads it
       strategy.value()->tell(t);
     }
   }
@@ -75,6 +78,11 @@ BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_density, "phone", CATRA_EYES_DIR "
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_pupil_4mm_density, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 400, 4.0,
                   BayesPrior::kDensity)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+// A drifting eye (0.2 mm per sqrt(minute)): after the first realignment
+// every answer's noise reads the nodes around its cell (bayes_eye_offset.h).
+BENCHMARK_CAPTURE(BM_BayesNextQuestion, phone_drift, "phone", CATRA_EYES_DIR "/e2-nuclear.toml", 600, 0.0,
+                  BayesPrior::kSparse, 0.2)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BayesNextQuestion, dlp_mask, "dlp_mask", CATRA_EYES_DIR "/e2-nuclear.toml", 200, 0.0)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
