@@ -100,7 +100,6 @@ class BayesLensModel {
     if (sd_mm != offset_sd_mm_) blur_cache_.clear();
     offset_sd_mm_ = sd_mm;
   }
-  double offset_sd_mm() const { return offset_sd_mm_; }
   int field_answers() const { return field_answers_; }
 
   // The likelihood of a scan or brightness answer under field g (outcome

@@ -364,8 +364,8 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0) {
       s.cell = refs.front().second;  // the most trusted clear cell
     } else {
-      // Beyond the edge: three pupil SDs and a beam past the estimated
-      // radius, at a new angle each time (the golden angle).
+      // Beyond the edge: three pupil SDs, two beam radii and a cell past the
+      // estimated radius, at a new angle each time (the golden angle).
       const double R = model.pupil_radius_mm().mean + 3.0 * model.pupil_radius_mm().sd +
                        2.0 * model.beam_radius_mm() + model.pitch_mm();
       const double angle = 2.39996323 * r.catch_fn_shown;
@@ -559,10 +559,10 @@ void BayesModel::fill(MapSet& out) const {
   }
   out.reliability = m.reliability;
   {
+    const Reliability& r = m.reliability;
     // Automated perimetry's rule of thumb (Humphrey): false positives over
     // 15% or false negatives over 33% make a test unreliable; here once at
     // least five catches of the kind were shown.
-    const Reliability& r = m.reliability;
     auto rate = [](int failed, int shown) { return shown > 0 ? static_cast<double>(failed) / shown : 0.0; };
     const bool fp = r.catch_fp_shown >= 5 && rate(r.catch_fp_failed, r.catch_fp_shown) > 0.15;
     const bool fn = r.catch_fn_shown >= 5 && rate(r.catch_fn_failed, r.catch_fn_shown) > 0.33;
@@ -574,13 +574,10 @@ void BayesModel::fill(MapSet& out) const {
                     r.catch_fp_failed, r.catch_fp_shown, r.catch_fn_failed, r.catch_fn_shown);
       out.summary.warnings.push_back(buf);
     }
-  }
-  {
     // More contradictions of confident predictions than chance allows: a
     // one-sided Poisson test at 1% on the expected count (the sum of the
     // predicted probabilities of contradiction; the answers' outcomes are
     // nearly independent given the belief before each).
-    const Reliability& r = m.reliability;
     if (r.contradicted >= 3 && r.expected_contradicted > 0.0 &&
         boost::math::cdf(boost::math::complement(boost::math::poisson_distribution<>(r.expected_contradicted),
                                                  static_cast<double>(r.contradicted - 1))) < 0.01) {

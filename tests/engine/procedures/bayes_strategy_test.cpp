@@ -28,13 +28,12 @@ SessionOptions bayes_options(const Prototype& proto, std::uint64_t seed = 1) {
   return o;
 }
 
-BayesRun run(const std::string& eye_name, const std::string& prototype, SessionOptions o, int max_trials = 100000) {
-  auto eye = load_eye_file(test::eye_path(eye_name));
+BayesRun run(const Eye& eye, const std::string& prototype, SessionOptions o, int max_trials) {
   const Prototype proto = *builtin_prototype(prototype);
   auto s = make_strategy(proto, o);
   EXPECT_TRUE(s.ok());
   DirectDisplay display(proto);
-  StandardObserver observer(eye.value(), proto, o.seed);
+  StandardObserver observer(eye, proto, o.seed);
   BayesRun r;
   while (static_cast<int>(r.trials.size()) < max_trials) {
     auto stim = s.value()->next();
@@ -48,8 +47,14 @@ BayesRun run(const std::string& eye_name, const std::string& prototype, SessionO
     r.trials.push_back(t);
   }
   r.maps = s.value()->maps();
-  r.score = score_maps(r.maps, truth_maps(eye.value(), proto));
+  r.score = score_maps(r.maps, truth_maps(eye, proto));
   return r;
+}
+
+BayesRun run(const std::string& eye_name, const std::string& prototype, SessionOptions o, int max_trials = 100000) {
+  auto eye = load_eye_file(test::eye_path(eye_name));
+  EXPECT_TRUE(eye.ok());
+  return run(eye.value(), prototype, std::move(o), max_trials);
 }
 
 BayesRun run(const std::string& eye_name, const std::string& prototype) {
@@ -288,27 +293,11 @@ TEST(BayesStrategy, TheDefaultEyeHasBothOpacitiesFound) {
   // may end "done" only when no opacity of 3 cells is left unfound at 95%.
   auto eye = parse_eye_toml(default_eye_toml(), "built-in default eye", ".");
   ASSERT_TRUE(eye.ok());
-  const Prototype proto = *builtin_prototype("phone");
-  const SessionOptions o = bayes_options(proto);
-  auto s = make_strategy(proto, o);
-  ASSERT_TRUE(s.ok());
-  DirectDisplay display(proto);
-  StandardObserver observer(eye.value(), proto, o.seed);
-  int n = 0;
-  while (auto stim = s.value()->next()) {
-    Trial t;
-    t.index = n++;
-    t.presented = display.present(*stim);
-    t.response = observer.respond(t.presented, t.index);
-    t.session_time_s = observer.session_time_s();
-    s.value()->tell(t);
-  }
-  const MapSet maps = s.value()->maps();
-  const Score sc = score_maps(maps, truth_maps(eye.value(), proto));
-  EXPECT_GE(sc.opacity_dice, 0.9);
-  EXPECT_LE(*sc.attenuation_mae_opaque, 0.05);
-  EXPECT_LT(n, 4000);  // ended by its own rule, not the cap
-  EXPECT_FALSE(maps.stop_reason.empty());
+  const BayesRun r = run(eye.value(), "phone", bayes_options(*builtin_prototype("phone")), 100000);
+  EXPECT_GE(r.score.opacity_dice, 0.9);
+  EXPECT_LE(*r.score.attenuation_mae_opaque, 0.05);
+  EXPECT_LT(r.trials.size(), 4000u);  // ended by its own rule, not the cap
+  EXPECT_FALSE(r.maps.stop_reason.empty());
 }
 
 }  // namespace
@@ -342,35 +331,13 @@ namespace {
 
 // A session of e3-cortical on the phone with the person's lapse rate set
 // and a catch trial every 10 answers.
-struct ReliabilityRun {
-  MapSet maps;
-  std::vector<Trial> trials;
-};
-
-ReliabilityRun reliability_run(double lapse_rate) {
+BayesRun reliability_run(double lapse_rate) {
   auto eye = load_eye_file(test::eye_path("e3-cortical"));
   EXPECT_TRUE(eye.ok());
   eye.value().observer.lapse_rate = lapse_rate;
-  const Prototype proto = *builtin_prototype("phone");
-  SessionOptions o = bayes_options(proto, 4);
+  SessionOptions o = bayes_options(*builtin_prototype("phone"), 4);
   o.bayes.catch_every = 10;
-  auto s = make_strategy(proto, o);
-  DirectDisplay display(proto);
-  StandardObserver observer(eye.value(), proto, o.seed);
-  ReliabilityRun r;
-  for (int k = 0; k < 700; ++k) {
-    auto stim = s.value()->next();
-    if (!stim) break;
-    Trial t;
-    t.index = k;
-    t.presented = display.present(*stim);
-    t.response = observer.respond(t.presented, t.index);
-    t.session_time_s = observer.session_time_s();
-    s.value()->tell(t);
-    r.trials.push_back(t);
-  }
-  r.maps = s.value()->maps();
-  return r;
+  return run(eye.value(), "phone", o, 700);
 }
 
 bool warns_unreliable(const MapSet& m) {
@@ -382,9 +349,9 @@ bool warns_unreliable(const MapSet& m) {
 }
 
 TEST(BayesStrategy, CatchTrialsMeasureThePersonsReliability) {
-  const ReliabilityRun careful = reliability_run(0.0);
-  const ReliabilityRun careless = reliability_run(0.4);
-  for (const ReliabilityRun* run : {&careful, &careless}) {
+  const BayesRun careful = reliability_run(0.0);
+  const BayesRun careless = reliability_run(0.4);
+  for (const BayesRun* run : {&careful, &careless}) {
     ASSERT_TRUE(run->maps.reliability.has_value());
     const Reliability& r = *run->maps.reliability;
     // One catch in ten scan and brightness answers, the two kinds in turn,
