@@ -8,6 +8,21 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
+# Build type Sanitize: AddressSanitizer + UndefinedBehaviorSanitizer, every
+# finding fatal (-fno-sanitize-recover), -O1 so that the suite still runs in
+# CI's time (scripts/sanitize.sh, docs/reliability.md). CATRA_TSAN=ON instead
+# builds ThreadSanitizer (the two cannot share a binary).
+option(CATRA_TSAN "build type Sanitize with ThreadSanitizer instead of ASan+UBSan" OFF)
+if(CATRA_TSAN)
+  set(catra_sanitize_flags "-fsanitize=thread")
+else()
+  set(catra_sanitize_flags "-fsanitize=address,undefined -fno-sanitize-recover=all")
+endif()
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g -fno-omit-frame-pointer ${catra_sanitize_flags}")
+set(CMAKE_C_FLAGS_SANITIZE "${CMAKE_CXX_FLAGS_SANITIZE}")
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
+
 include(cmake/dependencies.cmake)
 include(cmake/catra_library.cmake)
 

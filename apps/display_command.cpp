@@ -193,9 +193,11 @@ CommandRun add_display_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Write DIR/PROTOTYPE-KIND-sliceK-{far,near}.png and a contact sheet into this folder");
   cmd->add_flag("--window", a->window, "Show the frames in the prototype's windows (full screen; a key goes on)");
   cmd->add_flag("--windowed", a->windowed, "--window: plain windows instead of full screen");
-  cmd->add_option("--seconds", a->seconds, "--window: show each stimulus this long (0: until a key)")->capture_default_str();
-  cmd->add_option("--far-monitor", a->far_monitor, "--window: monitor of the far layer")->capture_default_str();
-  cmd->add_option("--near-monitor", a->near_monitor, "--window: monitor of the near layer (dual_lcd)")->capture_default_str();
+  cmd->add_option("--seconds", a->seconds, "--window: show each stimulus this long (0: until a key)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--far-monitor", a->far_monitor, "--window: monitor of the far layer")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--near-monitor", a->near_monitor, "--window: monitor of the near layer (dual_lcd)")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("--direct", a->direct, "--out: write the frames as laid out, without drawing them through OpenGL");
   cmd->add_option("--cell", a->cell, "Test cell I,J (default: about 1 mm right and 0.5 mm up of the axis)");
   cmd->add_option("--reference-cell", a->reference_cell, "Reference cell I,J (brightness, psf; default: 1.2 mm left)");
@@ -209,7 +211,7 @@ CommandRun add_display_command(CLI::App& app) {
   cmd->add_option("--beta", a->beta, "PSF model beta (default 0.5)");
   cmd->add_option("--sigma-deg", a->sigma_deg, "PSF model sigma, degrees (default 2)");
   cmd->add_option("--dwell-s", a->dwell_s, "Scan: dwell of the position (default 0.5)");
-  cmd->add_option("--slice-ms", a->slice_ms, "Each slice of an alternating stimulus, ms")->capture_default_str();
+  cmd->add_option("--slice-ms", a->slice_ms, "Each slice of an alternating stimulus, ms")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
   return [a]() { return run_display(*a); };
 }

@@ -1,5 +1,8 @@
 // catra: measuring cataracts with a light-field display and a person's answers.
 #include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <new>
 #include <map>
 #include <string>
 
@@ -36,6 +39,20 @@ int main(int argc, char** argv) {
     app.exit(e);
     return catra::kExitBadInput;
   }
-  for (const CLI::App* sub : app.get_subcommands()) return runs.at(sub)();
+  // Nothing reaches std::terminate: every command reports its bad input
+  // itself (exit 2); what escapes is a fault of the machine (no memory, a
+  // file system refusing) or of catra, said in one line with exit 1.
+  try {
+    for (const CLI::App* sub : app.get_subcommands()) return runs.at(sub)();
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "catra: a file operation failed: %s\n", e.what());
+    return catra::kExitFailure;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "catra: out of memory\n");
+    return catra::kExitFailure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "catra: internal error (please report it): %s\n", e.what());
+    return catra::kExitFailure;
+  }
   return catra::kExitBadInput;
 }

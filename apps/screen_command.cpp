@@ -20,6 +20,7 @@
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
 #include "engine/optics/geometry.h"
+#include "engine/session/folder_lock.h"
 #include "engine/session/options_json.h"
 #include "engine/session/session_log.h"
 #include "engine/session/session_runner.h"
@@ -131,10 +132,17 @@ int run_screen(const ScreenArgs& a) {
   SessionOptions options;
   std::unique_ptr<SessionLog> log;
   std::vector<LoggedTrial> logged;
+  // One writer per session folder, taken before anything in it is read or
+  // written and held until the process ends (issue 12).
+  FolderLock lock;
 
   if (!a.resume.empty()) {
     // Everything comes from the log: the options, the prototype, the eye.
     dir = a.resume;
+    if (!std::filesystem::is_directory(dir)) return bad_input("--resume " + dir + ": no session log here (no such folder)");
+    auto locked = FolderLock::acquire(dir, "session");
+    if (!locked.ok()) return bad_input("--resume " + locked.error().message);
+    lock = std::move(locked).value();
     auto opened = SessionLog::open(dir + "/session.sqlite");
     if (!opened.ok()) return bad_input("--resume: " + opened.error().message);
     log = std::move(opened.value());
@@ -200,6 +208,16 @@ int run_screen(const ScreenArgs& a) {
                               std::to_string(options.seed)
                         : a.out;
     const std::string log_path = dir + "/session.sqlite";
+    {
+      // The folder first (an empty one is harmless), then its lock, then
+      // whatever it holds.
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) return bad_input("--out " + dir + ": cannot create the folder: " + ec.message());
+      auto locked = FolderLock::acquire(dir, "session");
+      if (!locked.ok()) return bad_input("--out " + locked.error().message);
+      lock = std::move(locked).value();
+    }
     if (std::filesystem::exists(log_path)) {
       if (!a.force) {
         return bad_input("--out " + dir + ": already holds a session; continue it with --resume " + dir +
@@ -210,9 +228,6 @@ int run_screen(const ScreenArgs& a) {
       }
       std::filesystem::remove_all(dir + "/images");
     }
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return bad_input("--out " + dir + ": cannot create the folder: " + ec.message());
     SessionRecord r;
     r.options_json = options_to_json(options).dump();
     r.seed = options.seed;
@@ -220,7 +235,9 @@ int run_screen(const ScreenArgs& a) {
     r.prototype_toml = prototype_to_toml(proto);
     r.eye_label = eye.source_label;
     r.eye_toml = eye.source_text;
-    r.eye_base_dir = a.eye.empty() ? "." : std::filesystem::absolute(std::filesystem::path(a.eye).parent_path()).string();
+    r.eye_base_dir = a.eye.empty() ? "." : std::filesystem::absolute(a.eye).parent_path().string();
+    // absolute() first: a bare file name has an empty parent, which absolute()
+    // refuses (issue 12: `--eye e1.toml` aborted with a filesystem_error).
     r.observer = a.observer;
     r.software_version = kSoftwareVersion;
     auto created = SessionLog::create(log_path, r);
@@ -340,11 +357,14 @@ CommandRun add_screen_command(CLI::App& app) {
   cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
   cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
   cmd->add_option("--strategy", a->strategy, "bayes (one posterior over the lens, each question chosen by global look-ahead) | paper (the paper's hierarchical method, by adjustment) | quest (the same hierarchy, every measurement QUEST+)")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed: fixes the whole simulated session (0 to 2^64-1)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder (default: catra-out/EYE-PROTOTYPE-STRATEGY-seedN)");
   cmd->add_option("--resume", a->resume, "Continue the interrupted session in this folder; every other option comes from its log (the display options --display, --far-monitor, --near-monitor, --windowed, --slice-ms may be given again)");
-  cmd->add_option("--max-responses", a->max_responses, "Stop after this many responses");
-  cmd->add_option("--max-minutes", a->max_minutes, "Stop once the session has taken this many (simulated) minutes");
+  cmd->add_option("--max-responses", a->max_responses, "Stop after this many responses (0: no limit)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-minutes", a->max_minutes, "Stop once the session has taken this many (simulated) minutes (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--screen", a->screen, "Stop as soon as cataract_present is decided (bayes: either way at 95%)");
   cmd->add_option("--targets", a->targets,
                   "bayes: stop once every map meets its target, e.g. opacity=0.05,attenuation=0.05,psf_beta=0.05,"
@@ -369,18 +389,31 @@ CommandRun add_screen_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
-  cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
+  cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque, in (0, 1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--display", a->display,
                   "none (direct) | offscreen (frames drawn by OpenGL without a window, EGL) | window (full-screen GLFW "
                   "windows, one per layer). Default: none; offscreen for simulated-through-display; window for human");
-  cmd->add_option("--far-monitor", a->far_monitor, "window: monitor index of the far layer")->capture_default_str();
-  cmd->add_option("--near-monitor", a->near_monitor, "window: monitor index of the near layer (dual_lcd)")->capture_default_str();
+  cmd->add_option("--far-monitor", a->far_monitor, "window: monitor index of the far layer")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--near-monitor", a->near_monitor, "window: monitor index of the near layer (dual_lcd)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--windowed", a->windowed, "window: plain windows instead of full screen (checking a build on one monitor)");
   cmd->add_option("--slice-ms", a->slice_ms, "Each slice of an alternating stimulus (test, reference, dark gap), ms")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--scan-points", a->scan_points, "paper: scan an even subset of about N cells and interpolate (0: every cell)")->capture_default_str();
-  cmd->add_option("--scan-dwell", a->scan_dwell_s, "Seconds an automatic scan position stays up")->capture_default_str();
-  cmd->add_option("--pace-ms", a->pace_ms, "Wait this many ms before each stimulus (pacing)")->capture_default_str();
+  cmd->add_option("--scan-points", a->scan_points, "paper: scan an even subset of about N cells and interpolate (0: every cell)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--scan-dwell", a->scan_dwell_s, "Seconds an automatic scan position stays up")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--pace-ms", a->pace_ms, "Wait this many ms before each stimulus (pacing)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--force", a->force, "Replace a session already in --out");
   cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
   // A resumed session takes everything from its log; a second source would

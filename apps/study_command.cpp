@@ -118,7 +118,7 @@ CommandRun add_study_command(CLI::App& app) {
                                              "write its CSV, JSON summary and charts; rerun with the same --out to resume");
   run->add_option("file", a->file, "Study file (TOML; examples in studies/)")->required();
   run->add_option("--out", a->out, "Output folder")->required();
-  run->add_option("--threads", a->threads, "Worker threads (0: every core)")->capture_default_str();
+  run->add_option("--threads", a->threads, "Worker threads (0: every core)")->check(CLI::NonNegativeNumber)->capture_default_str();
   run->add_flag("--quiet", a->quiet, "Print nothing on success, no progress bar");
   CLI::App* rep = cmd->add_subcommand("repeatability", "Repeatability (Bland-Altman, coefficient of repeatability, ICC) "
                                                        "of real sessions; sessions of the same eye are one subject");

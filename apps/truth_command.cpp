@@ -21,7 +21,9 @@ CommandRun add_truth_command(CLI::App& app) {
   cmd->add_option("--eye", args->eye, "Eye file (TOML, eye-model.md section 2; default: the built-in default eye)");
   cmd->add_option("--prototype", args->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();
   cmd->add_option("--out", args->out, "Output JSON file")->required();
-  cmd->add_option("--opacity-criterion", args->criterion, "Attenuation at which a cell counts as opaque")->capture_default_str();
+  cmd->add_option("--opacity-criterion", args->criterion, "Attenuation at which a cell counts as opaque, in (0, 1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--images", args->images, "Also write map images (PNG and EXR) into this folder");
   return [args]() {
     Result<Eye> eye = args->eye.empty() ? Result<Eye>(default_eye()) : load_eye_file(args->eye);

@@ -2,6 +2,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <functional>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +26,7 @@
 #include "engine/core/rng.h"
 #include "engine/maps/score.h"
 #include "engine/optics/prototype.h"
+#include "engine/session/folder_lock.h"
 #include "engine/session/session_runner.h"
 #include "observers/eye_toml.h"
 #include "observers/standard_observer.h"
@@ -234,7 +240,15 @@ class ProgressBar {
     std::fprintf(stderr, "\r  [%s%s] %d/%d sessions, about %dm%02ds left ", std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), done_, total_, static_cast<int>(left) / 60,
                  static_cast<int>(left) % 60);
-    if (done_ == total_) std::fprintf(stderr, "\n");
+    if (done_ == total_) {
+      std::fprintf(stderr, "\n");
+      ended_ = true;
+    }
+  }
+  // Ends the bar's line if it stopped short of the total (a failed write).
+  void finish() {
+    if (enabled_ && done_ > start_done_ && !ended_) std::fprintf(stderr, "\n");
+    ended_ = true;
   }
 
  private:
@@ -242,8 +256,134 @@ class ProgressBar {
   int total_;
   int done_;
   int start_done_;
+  bool ended_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
+
+#ifdef CATRA_WITH_MPI
+// Work sharing across ranks (issue 12): rank 0 hands out one job at a time
+// and writes each finished session the moment it arrives, so a killed run,
+// or one killed rank, loses only the sessions in flight, and a slow rank
+// simply takes fewer jobs. Only each rank's main thread calls MPI
+// (MPI_THREAD_FUNNELED).
+//
+// A worker rank's message to rank 0 (tag kTagFromWorker) is an int job
+// index followed by that job's record: index >= 0 a finished job (and a
+// request for the next), kAsk a request alone, kFinished the rank is done.
+// Rank 0 answers each request (tag kTagToWorker) with a job index, or -1
+// when none is left.
+constexpr int kTagFromWorker = 21;
+constexpr int kTagToWorker = 22;
+constexpr int kAsk = -1;
+constexpr int kFinished = -2;
+
+void send_to_root(int index, const std::string& text) {
+  std::string message(sizeof(int) + text.size(), '\0');
+  std::memcpy(message.data(), &index, sizeof(int));
+  std::memcpy(message.data() + sizeof(int), text.data(), text.size());
+  MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kTagFromWorker, MPI_COMM_WORLD);
+}
+
+int receive_job() {
+  int job = -1;
+  MPI_Recv(&job, 1, MPI_INT, 0, kTagToWorker, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return job;
+}
+
+// A worker rank: `threads` jobs in flight, each asked for as the last ends.
+void serve_as_worker_rank(int threads, const std::function<std::string(int)>& run) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<int> todo;
+  std::deque<std::pair<int, std::string>> finished;
+  bool closed = false;
+  int in_flight = 0;
+  for (int t = 0; t < threads; ++t) {
+    send_to_root(kAsk, "");
+    const int job = receive_job();
+    if (job < 0) break;
+    todo.push_back(job);
+    ++in_flight;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&]() {
+      for (;;) {
+        int job;
+        {
+          std::unique_lock<std::mutex> lock(m);
+          cv.wait(lock, [&] { return closed || !todo.empty(); });
+          if (todo.empty()) return;
+          job = todo.front();
+          todo.pop_front();
+        }
+        std::string text = run(job);
+        {
+          std::lock_guard<std::mutex> lock(m);
+          finished.emplace_back(job, std::move(text));
+        }
+        cv.notify_all();
+      }
+    });
+  }
+  while (in_flight > 0) {
+    std::pair<int, std::string> done;
+    {
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait(lock, [&] { return !finished.empty(); });
+      done = std::move(finished.front());
+      finished.pop_front();
+    }
+    --in_flight;
+    send_to_root(done.first, done.second);
+    const int job = receive_job();
+    if (job >= 0) {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        todo.push_back(job);
+      }
+      ++in_flight;
+      cv.notify_all();
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(m);
+    closed = true;
+  }
+  cv.notify_all();
+  for (std::thread& t : pool) t.join();
+  send_to_root(kFinished, "");
+}
+
+// Rank 0's main thread while its own workers run: answers the other ranks
+// until each has said it is finished. Polls (1 ms) rather than blocking in
+// MPI_Recv, which would spin a core that rank 0's workers need.
+void serve_as_root(int ranks, const std::function<int()>& take, const std::function<void(int, std::string)>& record) {
+  int finished_ranks = 0;
+  while (finished_ranks < ranks - 1) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, kTagFromWorker, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      continue;
+    }
+    int bytes = 0;
+    MPI_Get_count(&status, MPI_BYTE, &bytes);
+    std::string message(static_cast<std::size_t>(bytes), '\0');
+    MPI_Recv(message.data(), bytes, MPI_BYTE, status.MPI_SOURCE, kTagFromWorker, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    int index = kAsk;
+    std::memcpy(&index, message.data(), sizeof(int));
+    if (index == kFinished) {
+      ++finished_ranks;
+      continue;
+    }
+    if (index >= 0) record(index, message.substr(sizeof(int)));
+    const int job = take();
+    MPI_Send(&job, 1, MPI_INT, status.MPI_SOURCE, kTagToWorker, MPI_COMM_WORLD);
+  }
+}
+#endif
 
 }  // namespace
 
@@ -253,26 +393,41 @@ Result<StudyResults> run_study(const StudySpec& spec, const std::string& dir, co
   const int n = static_cast<int>(out.jobs.size());
   const bool root = options.mpi_rank == 0;
 
-  // The study's folder: the same study resumes, another one is refused.
+  // The study's folder, locked for this run (one writer; issue 12): the same
+  // study resumes, another one is refused. Rank 0 alone touches it; the
+  // others learn from it whether to go on, and which jobs are done.
   std::vector<char> done(n, 0);
+  Status setup;
   if (root) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir + "/jobs", ec);
-    if (ec) return Error{"--out " + dir + ": cannot create the folder: " + ec.message()};
-    const std::string kept = dir + "/study.toml";
-    if (std::filesystem::exists(kept)) {
-      if (read_file(kept) != spec.source_text) {
-        return Error{"--out " + dir + ": holds the results of a different study file (" + kept +
-                     "); choose another --out"};
+    setup = [&]() -> Status {
+      std::error_code ec;
+      std::filesystem::create_directories(dir + "/jobs", ec);
+      if (ec) return Error{"--out " + dir + ": cannot create the folder: " + ec.message()};
+      auto lock = FolderLock::acquire(dir, "study");
+      if (!lock.ok()) return Error{"--out " + lock.error().message};
+      out.lock = std::move(lock).value();
+      const std::string kept = dir + "/study.toml";
+      if (std::filesystem::exists(kept)) {
+        if (read_file(kept) != spec.source_text) {
+          return Error{"--out " + dir + ": holds the results of a different study file (" + kept +
+                       "); choose another --out"};
+        }
+      } else {
+        CATRA_TRY(write_file_atomically(kept, spec.source_text));
       }
-    } else {
-      CATRA_TRY(write_file_atomically(kept, spec.source_text));
-    }
-    for (int k = 0; k < n; ++k) done[k] = std::filesystem::exists(job_path(dir, k)) ? 1 : 0;
+      for (int k = 0; k < n; ++k) done[k] = std::filesystem::exists(job_path(dir, k)) ? 1 : 0;
+      return {};
+    }();
   }
 #ifdef CATRA_WITH_MPI
-  if (options.mpi_size > 1) MPI_Bcast(done.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (options.mpi_size > 1) {
+    int go = setup.ok() ? 1 : 0;
+    MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (!go) return root ? setup.error() : Error{"rank 0 could not start the study (it says why)"};
+    MPI_Bcast(done.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+  }
 #endif
+  CATRA_TRY(setup);
 
   // Cohorts per sweep value, drawn once.
   const int sweeps = spec.sweep ? static_cast<int>(spec.sweep->values.size()) : 0;
@@ -295,68 +450,66 @@ Result<StudyResults> run_study(const StudySpec& spec, const std::string& dir, co
     }
   }
 
-  std::vector<int> mine;
+  std::vector<int> pending;
   for (int k = 0; k < n; ++k) {
-    if (k % options.mpi_size == options.mpi_rank && !done[k]) mine.push_back(k);
+    if (!done[k]) pending.push_back(k);
   }
-  int resumed = 0;
-  for (char d : done) resumed += d;
-  out.resumed = resumed;
-
-  std::vector<std::string> computed(n);
-  std::atomic<std::size_t> next{0};
-  std::mutex progress_mutex;
-  ProgressBar bar(options.progress && root, n, resumed);
-  auto worker = [&]() {
-    for (std::size_t k; (k = next++) < mine.size();) {
-      const StudyJob& job = out.jobs[mine[k]];
-      const CohortMember& member = cohorts[job.sweep < 0 ? 0 : job.sweep][job.member];
-      const std::string text = run_job(spec, job, member).dump() + "\n";
-      computed[job.index] = text;
-      if (root) {
-        const Status s = write_file_atomically(job_path(dir, job.index), text);
-        if (!s.ok()) std::fprintf(stderr, "catra study: %s\n", s.error().message.c_str());
-      }
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      bar.tick();
-    }
+  out.resumed = n - static_cast<int>(pending.size());
+  auto run_one = [&](int index) {
+    const StudyJob& job = out.jobs[index];
+    const CohortMember& member = cohorts[job.sweep < 0 ? 0 : job.sweep][job.member];
+    return run_job(spec, job, member).dump() + "\n";
   };
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(mine.size())));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
+  threads = std::max(1, threads);
 
 #ifdef CATRA_WITH_MPI
-  if (options.mpi_size > 1) {
-    // Every other rank sends its results to rank 0: a count, then (index, text).
-    if (root) {
-      for (int r = 1; r < options.mpi_size; ++r) {
-        int count = 0;
-        MPI_Recv(&count, 1, MPI_INT, r, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        for (int c = 0; c < count; ++c) {
-          int index = 0, length = 0;
-          MPI_Recv(&index, 1, MPI_INT, r, 2, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          MPI_Recv(&length, 1, MPI_INT, r, 3, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          std::string text(static_cast<std::size_t>(length), '\0');
-          MPI_Recv(text.data(), length, MPI_CHAR, r, 4, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          CATRA_TRY(write_file_atomically(job_path(dir, index), text));
-          computed[index] = std::move(text);
-        }
-      }
-    } else {
-      const int count = static_cast<int>(mine.size());
-      MPI_Send(&count, 1, MPI_INT, 0, 1, MPI_COMM_WORLD);
-      for (int index : mine) {
-        const int length = static_cast<int>(computed[index].size());
-        MPI_Send(&index, 1, MPI_INT, 0, 2, MPI_COMM_WORLD);
-        MPI_Send(&length, 1, MPI_INT, 0, 3, MPI_COMM_WORLD);
-        MPI_Send(computed[index].data(), length, MPI_CHAR, 0, 4, MPI_COMM_WORLD);
-      }
-    }
+  if (!root) {
+    serve_as_worker_rank(threads, run_one);
+    return out;
   }
 #endif
-  if (!root) return out;
+
+  // Rank 0: its own threads and (under MPI) the other ranks take jobs from
+  // one queue; each finished session is written at once. A write that fails
+  // (a full disk) stops new jobs from starting and is reported at the end.
+  std::vector<std::string> computed(n);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  auto take = [&]() -> int {
+    if (failed) return -1;
+    const std::size_t k = next++;
+    return k < pending.size() ? pending[k] : -1;
+  };
+  std::mutex record_mutex;
+  std::optional<Error> write_error;
+  ProgressBar bar(options.progress, n, out.resumed);
+  auto record = [&](int index, std::string text) {
+    const Status s = write_file_atomically(job_path(dir, index), text);
+    std::lock_guard<std::mutex> lock(record_mutex);
+    if (!s.ok()) {
+      failed = true;
+      if (!write_error) write_error = s.error();
+      return;
+    }
+    computed[index] = std::move(text);
+    bar.tick();
+  };
+  auto worker = [&]() {
+    for (int k; (k = take()) >= 0;) record(k, run_one(k));
+  };
+  std::vector<std::thread> pool;
+  const int local = std::min<int>(threads, static_cast<int>(pending.size()));
+  for (int t = 0; t < local; ++t) pool.emplace_back(worker);
+#ifdef CATRA_WITH_MPI
+  if (options.mpi_size > 1) serve_as_root(options.mpi_size, take, record);
+#endif
+  for (std::thread& t : pool) t.join();
+  bar.finish();
+  if (write_error) {
+    return Error{write_error->message + " (the sessions finished before it are kept; rerun with the same --out "
+                                        "once the problem is fixed)"};
+  }
 
   // All results, from this run and earlier ones, in job order.
   for (int k = 0; k < n; ++k) {

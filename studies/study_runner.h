@@ -20,6 +20,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/map_set.h"
+#include "engine/session/folder_lock.h"
 #include "studies/cohort.h"
 #include "studies/study_file.h"
 
@@ -52,6 +53,9 @@ struct StudyResults {
   std::vector<StudyJob> jobs;
   std::vector<nlohmann::ordered_json> results;  // one per job, in job order (rank 0 only)
   int resumed = 0;                              // jobs taken from an earlier run
+  // Rank 0: the study folder's lock, held while these results live, so that
+  // the analyses are written under it too.
+  FolderLock lock;
 };
 
 // The headline figures of a map set as a study records them: opacity area

@@ -62,12 +62,15 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-RunResult run_catra(const std::string& args) {
+RunResult run_catra(const std::string& args) { return run_catra_in("", args); }
+
+RunResult run_catra_in(const std::string& cwd, const std::string& args) {
   static int counter = 0;
   const std::string errfile = (std::filesystem::temp_directory_path() /
                                ("catra-test-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
                                   .string();
-  const std::string cmd = std::string(CATRA_BINARY) + " " + args + " 2>" + errfile;
+  const std::string cmd = (cwd.empty() ? "" : "cd " + shell_quote(cwd) + " && ") + std::string(CATRA_BINARY) + " " +
+                          args + " 2>" + errfile;
   RunResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;

@@ -26,5 +26,7 @@ struct RunResult {
 };
 // Runs `catra ARGS` (ARGS already shell-quoted) and collects its output.
 RunResult run_catra(const std::string& args);
+// The same, with the working folder `cwd`.
+RunResult run_catra_in(const std::string& cwd, const std::string& args);
 
 }  // namespace catra::test

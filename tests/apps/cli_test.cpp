@@ -14,6 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::run_catra;
+using test::run_catra_in;
 using test::contains;
 const auto q = test::shell_quote;
 
@@ -43,6 +44,31 @@ TEST(Cli, ScreenRefusesAnUnknownBayesOptionByName) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_TRUE(contains(r.err, opt.substr(0, opt.find(' ')))) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite"));
+  }
+  fs::remove_all(dir);
+}
+
+// Issue 12: a bare file name has an empty parent folder; it aborted once.
+TEST(Cli, ScreenTakesAnEyeFileGivenByItsBareName) {
+  const std::string dir = test::temp_dir("cli-screen-bare-eye");
+  fs::copy_file(test::eye_path("e1-healthy"), dir + "/e1-healthy.toml");
+  auto r = run_catra_in(dir, "screen --eye e1-healthy.toml --strategy paper --max-responses 5 --out out --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir + "/out/maps.json"));
+  fs::remove_all(dir);
+}
+
+// Issue 12: negative limits were taken as "no limit", a negative seed
+// wrapped round to 2^64 - 3. Each is refused by name before anything is written.
+TEST(Cli, ScreenRefusesNegativeLimitsSeedsAndTimesByName) {
+  const std::string dir = test::temp_dir("cli-screen-negative");
+  for (const std::string opt : {"--max-responses -5", "--max-minutes -1", "--seed -3", "--slice-ms 0",
+                                "--pace-ms -1", "--scan-dwell 0", "--scan-points -2", "--opacity-criterion 1.5",
+                                "--far-monitor -1"}) {
+    auto r = run_catra("screen " + opt + " --out " + q(dir + "/out") + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << opt << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, opt.substr(0, opt.find(' ')))) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out/session.sqlite")) << opt;
   }
   fs::remove_all(dir);
 }

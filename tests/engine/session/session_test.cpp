@@ -150,6 +150,44 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   EXPECT_EQ(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), total);
 }
 
+// Issue 12: one writer per session folder. While a session runs, a second
+// `--resume` or `--force` into its folder is refused before it reads or
+// writes anything, naming the process that has it; once that process is
+// gone (killed: the kernel drops its lock), the session resumes.
+TEST(Session, ASecondProcessCannotWriteARunningSession) {
+  const std::string dir = test::temp_dir("session-lock");
+  const std::string out = dir + "/s";
+  const std::string eye = test::eye_path("e2-nuclear");
+  const pid_t pid = spawn_catra({"screen", "--quiet", "--eye", eye, "--strategy", "paper", "--max-responses", "200",
+                                 "--out", out, "--pace-ms", "20"});
+  for (int waited = 0; waited < 400; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::filesystem::exists(out + "/session.sqlite") &&
+        count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials") >= 5) {
+      break;
+    }
+  }
+  const int before = count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials");
+  ASSERT_GE(before, 5);
+  const std::string holder = "in use by process " + std::to_string(pid);
+  auto resume = test::run_catra("screen --resume " + out);
+  EXPECT_EQ(resume.exit_code, 2) << resume.err;
+  EXPECT_NE(resume.err.find(holder), std::string::npos) << resume.err;
+  auto force = test::run_catra("screen --quiet --eye " + eye + " --out " + out + " --force");
+  EXPECT_EQ(force.exit_code, 2) << force.err;
+  EXPECT_NE(force.err.find(holder), std::string::npos) << force.err;
+  // Untouched: the first process still owns a log that only grew.
+  EXPECT_GE(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials"), before);
+  EXPECT_EQ(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM session"), 1);
+
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  auto resumed = test::run_catra("screen --quiet --resume " + out);
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials"), 200);
+}
+
 TEST(Session, ResumeRefusesALogThatDoesNotReplay) {
   const std::string dir = test::temp_dir("session-tampered");
   auto r = test::run_catra("screen --quiet --eye " + test::eye_path("e2-nuclear") + " --max-responses 40 --out " + dir);
