@@ -1,9 +1,15 @@
 // Studies end to end through the real binary: outputs byte-identical across
 // thread counts and MPI ranks, a stopped study resumes, study files are
 // checked, and each analysis writes its tables.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -105,6 +111,99 @@ TEST_F(Study, AStoppedStudyPicksUpWhereItStopped) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("16 from an earlier run"), std::string::npos) << r.out;
   EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(part));
+}
+
+// `sh -c COMMAND` in a process group of its own, in the background.
+pid_t spawn_group(const std::string& command) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::map<std::string, std::string> job_records(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/jobs", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("job-", 0) == 0) out[name] = test::read_text(e.path().string());
+  }
+  return out;
+}
+
+// Waits (up to a minute) until the study in `dir` has written `count` records.
+void wait_for_records(const std::string& dir, std::size_t count) {
+  for (int waited = 0; waited < 3000 && job_records(dir).size() < count; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// Issue 12: a study killed part-way (SIGKILL, every process of it) loses no
+// session it had finished: the rerun keeps each record byte for byte and ends
+// with the outputs of an uninterrupted run.
+void expect_kill_loses_nothing(const std::string& dir, const std::string& file, const std::string& reference,
+                               const std::string& command, const std::string& kill_what) {
+  const pid_t group = spawn_group(command);
+  wait_for_records(dir, 4);
+  if (kill_what == "rank 1") {
+    // One rank alone: the process whose environment says it is rank 1.
+    const std::string find = "for p in $(pgrep -f -- '" + dir + "'); do tr '\\0' '\\n' < /proc/$p/environ 2>/dev/null | "
+                             "grep -qx OMPI_COMM_WORLD_RANK=1 && kill -9 $p && echo killed; done";
+    FILE* f = ::popen(find.c_str(), "r");
+    char buf[64] = {};
+    const bool killed = f && std::fgets(buf, sizeof buf, f) != nullptr;
+    if (f) ::pclose(f);
+    ASSERT_TRUE(killed) << "rank 1 not found";
+  } else {
+    ::kill(-group, SIGKILL);
+  }
+  int status = 0;
+  ::waitpid(group, &status, 0);
+  ::kill(-group, SIGKILL);  // whatever is left of it
+  const auto before = job_records(dir);
+  ASSERT_GE(before.size(), 4u);
+  ASSERT_LT(before.size(), 32u) << "the study ended before it was killed";
+  auto r = test::run_catra("study run " + file + " --out " + dir + " --threads 2 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto after = job_records(dir);
+  for (const auto& [name, text] : before) EXPECT_EQ(after.at(name), text) << name;
+  EXPECT_EQ(text_outputs(reference), text_outputs(dir));
+}
+
+TEST_F(Study, AKilledStudyLosesNoFinishedSession) {
+  const std::string dir = dir_ + "/killed-threads";
+  expect_kill_loses_nothing(dir, file_, dir_ + "/t1",
+                            std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir + " --threads 2 --quiet",
+                            "all");
+}
+
+TEST_F(Study, AKilledMpiStudyLosesNoFinishedSession) {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  for (const char* what : {"all", "rank 1"}) {
+    const std::string dir = dir_ + "/killed-mpi-" + std::string(what == std::string("all") ? "all" : "rank1");
+    expect_kill_loses_nothing(dir, file_, dir_ + "/t1",
+                              "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " +
+                                  std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir +
+                                  " --threads 1 --quiet >/dev/null 2>&1",
+                              what);
+  }
+}
+
+// While one run has the folder, a second is refused and names it.
+TEST_F(Study, ASecondRunOfTheSameFolderIsRefused) {
+  const std::string dir = dir_ + "/locked";
+  const pid_t group = spawn_group(std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir +
+                                  " --threads 1 --quiet");
+  wait_for_records(dir, 1);
+  auto r = test::run_catra("study run " + file_ + " --out " + dir + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("the study is in use by process"), std::string::npos) << r.err;
+  ::kill(-group, SIGKILL);
+  int status = 0;
+  ::waitpid(group, &status, 0);
 }
 
 TEST_F(Study, RefusesAnotherStudyInTheSameFolder) {
