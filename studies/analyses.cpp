@@ -358,37 +358,48 @@ double measure_of(const json& estimate, const std::string& name) {
   return estimate["centroid_mm"][name == "centroid_x_mm" ? 0 : 1].get<double>();
 }
 
-// values[subject][repeat] for every subject whose measure is defined in every repeat.
+// values[subject][repeat]: every session whose measure is defined, however
+// many each subject has (unequal groups: statistics.h). A subject seen once
+// counts (single_session_subjects) rather than vanishing. Bland-Altman takes
+// the first two sessions of each subject with two.
 Status repeatability_table(const std::string& arm_label_text,
                            const std::map<std::string, std::vector<json>>& by_subject, Csv& csv,
                            ordered_json& out, Chart* bland_altman_chart) {
   for (const Measure& m : kMeasures) {
     std::vector<std::vector<double>> values;
-    std::size_t k = 0;
+    int undefined = 0;  // sessions whose measure is not defined (no opacity: no centroid)
     for (const auto& [subject, estimates] : by_subject) {
       std::vector<double> v;
-      for (const json& e : estimates) v.push_back(measure_of(e, m.name));
-      if (v.size() < 2 || std::any_of(v.begin(), v.end(), [](double x) { return !std::isfinite(x); })) continue;
-      if (k == 0) k = v.size();
-      if (v.size() != k) continue;
-      values.push_back(v);
-    }
-    if (values.size() < 2) {
-      csv.add({arm_label_text, m.name, m.unit, std::to_string(values.size()), std::to_string(k), "", "", "", "", "", ""});
-      continue;
+      for (const json& e : estimates) {
+        const double x = measure_of(e, m.name);
+        if (std::isfinite(x)) {
+          v.push_back(x);
+        } else {
+          ++undefined;
+        }
+      }
+      if (!v.empty()) values.push_back(v);
     }
     const Repeatability rep = repeatability(values);
+    const bool repeated = std::any_of(values.begin(), values.end(), [](const auto& v) { return v.size() >= 2; });
+    if (values.size() < 2 || !repeated) {
+      csv.add({arm_label_text, m.name, m.unit, std::to_string(rep.subjects), std::to_string(rep.sessions),
+               std::to_string(rep.single_session_subjects), "", "", "", "", "", "", ""});
+      continue;
+    }
     std::vector<double> a, b;
     for (const auto& v : values) {
+      if (v.size() < 2) continue;
       a.push_back(v[0]);
       b.push_back(v[1]);
     }
     const BlandAltman ba = bland_altman(a, b);
-    csv.add({arm_label_text, m.name, m.unit, std::to_string(rep.subjects), std::to_string(rep.repeats),
-             Csv::num(rep.within_subject_sd), Csv::num(rep.coefficient_of_repeatability), Csv::num(rep.icc),
+    csv.add({arm_label_text, m.name, m.unit, std::to_string(rep.subjects), std::to_string(rep.sessions),
+             std::to_string(rep.single_session_subjects), Csv::num(rep.repeats_k0), Csv::num(rep.within_subject_sd), Csv::num(rep.coefficient_of_repeatability), Csv::num(rep.icc),
              Csv::num(ba.mean_difference), Csv::num(ba.lower_limit), Csv::num(ba.upper_limit)});
     out.push_back(ordered_json{{"arm", arm_label_text}, {"measure", m.name}, {"unit", m.unit}, {"subjects", rep.subjects},
-                               {"repeats", rep.repeats}, {"within_subject_sd", rep.within_subject_sd},
+                               {"sessions", rep.sessions}, {"single_session_subjects", rep.single_session_subjects},
+                               {"repeats", rep.repeats_k0}, {"undefined_sessions", undefined}, {"within_subject_sd", rep.within_subject_sd},
                                {"coefficient_of_repeatability", rep.coefficient_of_repeatability}, {"icc", rep.icc},
                                {"bland_altman_mean_difference", ba.mean_difference},
                                {"bland_altman_lower_limit", ba.lower_limit}, {"bland_altman_upper_limit", ba.upper_limit}});
@@ -418,7 +429,7 @@ Status repeatability_table(const std::string& arm_label_text,
 }
 
 Csv repeatability_csv() {
-  return Csv({"prototype_strategy", "measure", "unit", "subjects", "repeats", "within_subject_sd",
+  return Csv({"prototype_strategy", "measure", "unit", "subjects", "sessions", "single_session_subjects", "repeats", "within_subject_sd",
               "coefficient_of_repeatability", "icc", "bland_altman_mean_difference", "bland_altman_lower_limit",
               "bland_altman_upper_limit"});
 }

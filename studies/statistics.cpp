@@ -107,33 +107,33 @@ BlandAltman bland_altman(const std::vector<double>& a, const std::vector<double>
 Repeatability repeatability(const std::vector<std::vector<double>>& values) {
   Repeatability r;
   r.subjects = static_cast<int>(values.size());
-  r.within_subject_sd = r.coefficient_of_repeatability = r.icc = kNaN;
+  r.within_subject_sd = r.coefficient_of_repeatability = r.icc = r.repeats_k0 = kNaN;
   if (values.empty()) return r;
-  const std::size_t k = values[0].size();
+  double sum_k2 = 0.0, sum_x = 0.0;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    CATRA_CHECK(values[i].size() == k && k >= 2, "repeatability: subject " + std::to_string(i) + " has " +
-                                                     std::to_string(values[i].size()) + " repeats, subject 0 has " +
-                                                     std::to_string(k) + " (need the same k >= 2 for all)");
+    CATRA_CHECK(!values[i].empty(), "repeatability: subject " + std::to_string(i) + " has no values");
     CATRA_CHECK(!any_nan(values[i]), "repeatability: NaN among subject " + std::to_string(i) + "'s values");
+    const auto ki = static_cast<double>(values[i].size());
+    r.sessions += static_cast<int>(values[i].size());
+    r.single_session_subjects += values[i].size() == 1 ? 1 : 0;
+    sum_k2 += ki * ki;
+    for (double x : values[i]) sum_x += x;
   }
-  r.repeats = static_cast<int>(k);
   const auto n = static_cast<double>(values.size());
-  const auto kd = static_cast<double>(k);
+  const auto total = static_cast<double>(r.sessions);
 
   // One-way random-effects ANOVA (Shrout & Fleiss 1979, Psychol Bull 86:420,
   // Case 1): subjects are the groups (their "targets"), repeats the replicates.
-  std::vector<double> subject_means(values.size());
-  double ss_within = 0.0;
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    subject_means[i] = boost::math::statistics::mean(values[i]);
-    for (double x : values[i]) ss_within += (x - subject_means[i]) * (x - subject_means[i]);
+  const double grand_mean = sum_x / total;  // of every observation, not of the subject means
+  double ss_within = 0.0, ss_between = 0.0;
+  for (const std::vector<double>& v : values) {
+    const double m = boost::math::statistics::mean(v);
+    for (double x : v) ss_within += (x - m) * (x - m);
+    ss_between += static_cast<double>(v.size()) * (m - grand_mean) * (m - grand_mean);
   }
-  // Equal k, so the mean of the subject means is the grand mean.
-  const double grand_mean = boost::math::statistics::mean(subject_means);
-  double ss_between = 0.0;
-  for (double m : subject_means) ss_between += kd * (m - grand_mean) * (m - grand_mean);
-
-  const double ms_within = ss_within / (n * (kd - 1.0));  // df n (k - 1)
+  const double df_within = total - n;
+  if (df_within <= 0.0) return r;  // nobody measured twice: no within-subject variance
+  const double ms_within = ss_within / df_within;
   r.within_subject_sd = std::sqrt(ms_within);
   // Bland & Altman (1999), "repeatability coefficient": two measurements of
   // one subject differ by sqrt(2) Sw in SD, so 95% of such differences lie
@@ -142,10 +142,11 @@ Repeatability repeatability(const std::vector<std::vector<double>>& values) {
 
   if (values.size() < 2) return r;  // MSB has n - 1 = 0 degrees of freedom
   const double ms_between = ss_between / (n - 1.0);
-  // Shrout & Fleiss (1979), eq. for ICC(1,1): (BMS - WMS) / (BMS + (k - 1) WMS).
-  const double denominator = ms_between + (kd - 1.0) * ms_within;
-  // Both mean squares are >= 0, so a zero denominator means every value is
-  // the same: undefined (see the header), not 0 or 1.
+  r.repeats_k0 = (total - sum_k2 / total) / (n - 1.0);
+  // Shrout & Fleiss (1979), ICC(1,1) with k0 for k: (BMS - WMS) / (BMS + (k0 - 1) WMS).
+  const double denominator = ms_between + (r.repeats_k0 - 1.0) * ms_within;
+  // Both mean squares are >= 0 and k0 >= 1, so a zero denominator means
+  // every value is the same: undefined (see the header), not 0 or 1.
   r.icc = denominator > 0.0 ? (ms_between - ms_within) / denominator : kNaN;
   return r;
 }

@@ -44,18 +44,28 @@ struct BlandAltman {
 };
 BlandAltman bland_altman(const std::vector<double>& a, const std::vector<double>& b);
 
-// Repeated measurements: values[subject][repeat], every subject with the same
-// number k >= 2 of repeats. Within-subject SD from the one-way ANOVA
-// (sqrt(MSW)); coefficient of repeatability 1.96 sqrt(2) Sw (Bland & Altman
-// 1999); ICC(1,1) = (MSB - MSW) / (MSB + (k - 1) MSW) (Shrout & Fleiss 1979).
-// No subjects: all NaN (repeats 0). One subject: Sw and the coefficient are
+// Repeated measurements: values[subject][repeat], each subject with k_i >= 1
+// repeats (unbalanced data allowed; issue 12). One-way random-effects ANOVA
+// (Shrout & Fleiss 1979, Case 1; unequal groups as in Searle, Casella &
+// McCulloch 1992, section 3.6): N = sum k_i observations of n subjects,
+//   MSW = sum_i sum_j (x_ij - mean_i)^2 / (N - n),
+//   MSB = sum_i k_i (mean_i - grand mean)^2 / (n - 1),
+//   k0  = (N - sum_i k_i^2 / N) / (n - 1)   (k when every k_i = k),
+//   ICC(1) = (MSB - MSW) / (MSB + (k0 - 1) MSW).
+// Within-subject SD sqrt(MSW); coefficient of repeatability 1.96 sqrt(2) Sw
+// (Bland & Altman 1999). A subject seen once adds to MSB (and N, k0) but not
+// to MSW; it is counted in single_session_subjects, never dropped.
+// No subjects: all NaN. No subject with two repeats (N = n): Sw, the
+// coefficient and the ICC are NaN. One subject: Sw and the coefficient are
 // defined, the ICC (which needs a between-subject mean square) is NaN.
-// The ICC is not clipped: it is 1 when repeats agree exactly, -1/(k - 1)
-// when the subjects' means are equal, and NaN when every value is the same
-// (MSB = MSW = 0: no variance to apportion, so neither 0 nor 1 is true).
+// The ICC is not clipped: it is 1 when repeats agree exactly, about
+// -1/(k0 - 1) when the subjects' means are equal, and NaN when every value is
+// the same (MSB = MSW = 0: no variance to apportion, so neither 0 nor 1 is true).
 struct Repeatability {
   int subjects = 0;
-  int repeats = 0;
+  int sessions = 0;                 // N
+  int single_session_subjects = 0;  // subjects with k_i = 1
+  double repeats_k0 = 0.0;          // k0 (the mean group size, adjusted for unequal sizes)
   double within_subject_sd = 0.0;
   double coefficient_of_repeatability = 0.0;
   double icc = 0.0;

@@ -111,7 +111,8 @@ TEST(Statistics, RepeatabilityThreeSubjectsTwoRepeats) {
   // Sw = sqrt 2; CR = 1.96 sqrt 2 sqrt 2 = 3.92; ICC = (32 - 2) / (32 + 2) = 15 / 17.
   const Repeatability r = repeatability({{1, 3}, {5, 7}, {9, 11}});
   EXPECT_EQ(r.subjects, 3);
-  EXPECT_EQ(r.repeats, 2);
+  EXPECT_DOUBLE_EQ(r.repeats_k0, 2.0);
+  EXPECT_EQ(r.sessions, 6);
   EXPECT_NEAR(r.within_subject_sd, std::sqrt(2.0), kTight);
   EXPECT_NEAR(r.coefficient_of_repeatability, 3.92, kTight);
   EXPECT_NEAR(r.icc, 15.0 / 17.0, kTight);
@@ -123,7 +124,7 @@ TEST(Statistics, RepeatabilityFourSubjectsThreeRepeats) {
   // SSW = 2 + 2 + 0 + 8 = 12, df 4 * 2 = 8, MSW = 1.5.
   // ICC = (6 - 1.5) / (6 + 2 * 1.5) = 0.5; CR = 1.96 sqrt(2 * 1.5) = 1.96 sqrt 3.
   const Repeatability r = repeatability({{1, 2, 3}, {2, 3, 4}, {5, 5, 5}, {0, 2, 4}});
-  EXPECT_EQ(r.repeats, 3);
+  EXPECT_DOUBLE_EQ(r.repeats_k0, 3.0);
   EXPECT_NEAR(r.within_subject_sd, std::sqrt(1.5), kTight);
   EXPECT_NEAR(r.coefficient_of_repeatability, 1.96 * std::sqrt(3.0), kTight);
   EXPECT_NEAR(r.icc, 0.5, kTight);
@@ -138,7 +139,7 @@ TEST(Statistics, RepeatabilityReplaysShroutFleissExample) {
   const Repeatability r = repeatability({{9, 2, 5, 8}, {6, 1, 3, 2}, {8, 4, 6, 8},
                                          {7, 1, 2, 6}, {10, 5, 6, 9}, {6, 2, 4, 7}});
   EXPECT_EQ(r.subjects, 6);
-  EXPECT_EQ(r.repeats, 4);
+  EXPECT_DOUBLE_EQ(r.repeats_k0, 4.0);
   EXPECT_NEAR(r.within_subject_sd * r.within_subject_sd, 451.0 / 72.0, kTight);
   EXPECT_NEAR(r.within_subject_sd * r.within_subject_sd, 6.26, 0.005);  // as published
   EXPECT_NEAR(r.icc, 448.0 / 2703.0, kTight);
@@ -167,13 +168,62 @@ TEST(Statistics, RepeatabilityEdgeCases) {
 
   const Repeatability none = repeatability({});
   EXPECT_EQ(none.subjects, 0);
-  EXPECT_EQ(none.repeats, 0);
+  EXPECT_EQ(none.sessions, 0);
   EXPECT_TRUE(std::isnan(none.within_subject_sd));
   EXPECT_TRUE(std::isnan(none.icc));
 }
 
-TEST(Statistics, RepeatabilityRefusesUnequalRepeatsAsABug) {
-  EXPECT_DEATH(repeatability({{1, 2}, {1, 2, 3}}), "same k >= 2");
+TEST(Statistics, RepeatabilityOfUnequalGroupsUsesEverySession) {
+  // Issue 12. Subjects {1, 2, 3}, {4, 6}, {5}: N = 6, n = 3, by hand:
+  // means 2, 5, 5; grand mean (of all six) 21 / 6 = 3.5.
+  // SSW = 2 + 2 + 0 = 4 on N - n = 3 df: MSW = 4 / 3.
+  // SSB = 3 (1.5)^2 + 2 (1.5)^2 + 1 (1.5)^2 = 13.5 on 2 df: MSB = 6.75.
+  // k0 = (6 - (9 + 4 + 1) / 6) / 2 = 11 / 6.
+  // ICC = (6.75 - 4/3) / (6.75 + (5/6)(4/3)) = (65/12) / (283/36) = 195 / 283.
+  // (k0 as in Lessells & Boag 1987, Auk 104:116, and R's ICC::ICCest.)
+  const Repeatability r = repeatability({{1, 2, 3}, {4, 6}, {5}});
+  EXPECT_EQ(r.subjects, 3);
+  EXPECT_EQ(r.sessions, 6);
+  EXPECT_EQ(r.single_session_subjects, 1);
+  EXPECT_NEAR(r.repeats_k0, 11.0 / 6.0, kTight);
+  EXPECT_NEAR(r.within_subject_sd, std::sqrt(4.0 / 3.0), kTight);
+  EXPECT_NEAR(r.coefficient_of_repeatability, 1.96 * std::sqrt(2.0 * 4.0 / 3.0), kTight);
+  EXPECT_NEAR(r.icc, 195.0 / 283.0, kTight);
+
+  // Nobody measured twice: no within-subject variance, nothing defined.
+  const Repeatability singles = repeatability({{1}, {2}, {4}});
+  EXPECT_EQ(singles.single_session_subjects, 3);
+  EXPECT_TRUE(std::isnan(singles.within_subject_sd));
+  EXPECT_TRUE(std::isnan(singles.icc));
+}
+
+TEST(Statistics, RepeatabilityOfUnequalGroupsAgreesWithAMixedModelFreeReference) {
+  // An independent route to the same numbers: the ICC as the between-subject
+  // share of variance from the ANOVA's expected mean squares,
+  // E[MSB] = s_w^2 + k0 s_b^2, E[MSW] = s_w^2, i.e. s_b^2 = (MSB - MSW) / k0,
+  // ICC = s_b^2 / (s_b^2 + s_w^2), computed here from sums alone.
+  const std::vector<std::vector<double>> v = {{0.31, 0.35, 0.29}, {0.12, 0.18}, {0.55}, {0.41, 0.40, 0.47, 0.44}};
+  double n_total = 0, sum = 0, sum_k2 = 0;
+  for (const auto& g : v) {
+    n_total += static_cast<double>(g.size());
+    sum_k2 += static_cast<double>(g.size() * g.size());
+    for (double x : g) sum += x;
+  }
+  const double grand = sum / n_total;
+  double ssw = 0, ssb = 0;
+  for (const auto& g : v) {
+    double m = 0;
+    for (double x : g) m += x / static_cast<double>(g.size());
+    for (double x : g) ssw += (x - m) * (x - m);
+    ssb += static_cast<double>(g.size()) * (m - grand) * (m - grand);
+  }
+  const double msw = ssw / (n_total - 4.0), msb = ssb / 3.0;
+  const double k0 = (n_total - sum_k2 / n_total) / 3.0;
+  const double sb2 = (msb - msw) / k0;
+  const Repeatability r = repeatability(v);
+  EXPECT_NEAR(r.icc, sb2 / (sb2 + msw), kTight);
+  EXPECT_NEAR(r.within_subject_sd, std::sqrt(msw), kTight);
+  EXPECT_EQ(r.sessions, 10);
 }
 
 TEST(Statistics, RocOfSevenScoresWithoutTies) {

@@ -214,10 +214,13 @@ TEST_F(Study, RefusesAnotherStudyInTheSameFolder) {
 }
 
 TEST_F(Study, RepeatabilityOfRealSessionFolders) {
-  // Two sessions of the same eye are two measurements of one subject.
+  // Two sessions of the same eye are two measurements of one subject; the
+  // subjects may have different numbers of sessions (issue 12: the first
+  // subject's count once fixed k and the rest were dropped).
   std::string dirs;
   for (const char* eye : {"e2-nuclear", "e4-psc"}) {
-    for (int seed : {1, 2}) {
+    for (int seed : {1, 2, 3}) {
+      if (seed == 3 && std::string(eye) == "e2-nuclear") continue;
       const std::string out = dir_ + "/real/" + eye + "-" + std::to_string(seed);
       auto s = test::run_catra("screen --quiet --eye " + test::eye_path(eye) + " --seed " + std::to_string(seed) + " --out " + out);
       ASSERT_EQ(s.exit_code, 0) << s.err;
@@ -229,7 +232,9 @@ TEST_F(Study, RepeatabilityOfRealSessionFolders) {
   const auto summary = nlohmann::json::parse(test::read_text(dir_ + "/real/rep/summary.json"));
   ASSERT_FALSE(summary["repeatability"].empty());
   EXPECT_EQ(summary["repeatability"][0]["subjects"], 2);
-  EXPECT_EQ(summary["repeatability"][0]["repeats"], 2);
+  EXPECT_EQ(summary["repeatability"][0]["sessions"], 5);
+  EXPECT_EQ(summary["repeatability"][0]["single_session_subjects"], 0);
+  EXPECT_NEAR(summary["repeatability"][0]["repeats"].get<double>(), (5.0 - 13.0 / 5.0) / 1.0, 1e-12);  // k0
 }
 
 TEST(StudyFile, RulesNameTheKey) {
