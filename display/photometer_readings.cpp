@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 namespace catra {
 
@@ -20,12 +21,46 @@ std::string trimmed(const std::string& s) {
   return s.substr(first, last - first + 1);
 }
 
-std::vector<std::string> fields(const std::string& line) {
+// The fields of one line as RFC 4180 has them (what spreadsheets write): a
+// field may be quoted, "..." with "" for a quote inside, and a quoted field
+// may hold commas. Blanks around a field are dropped; a quote that does not
+// close is an error.
+Result<std::vector<std::string>> fields(const std::string& line) {
   std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(trimmed(field));
-  if (!line.empty() && line.back() == ',') out.emplace_back();  // a trailing empty field
+  std::size_t i = 0;
+  for (;;) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::string field;
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      for (;;) {
+        if (i >= line.size()) return Error{"a quoted field does not end (a \" without its closing \")"};
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += line[i++];
+      }
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+      if (i < line.size() && line[i] != ',') return Error{"text after a quoted field's closing quote"};
+      out.push_back(field);
+    } else {
+      const std::size_t comma = line.find(',', i);
+      out.push_back(trimmed(line.substr(i, comma == std::string::npos ? std::string::npos : comma - i)));
+      i = comma == std::string::npos ? line.size() : comma;
+    }
+    if (i >= line.size()) break;
+    ++i;  // the comma
+    if (i == line.size()) {
+      out.emplace_back();  // a trailing empty field
+      break;
+    }
+  }
   return out;
 }
 
@@ -52,7 +87,9 @@ struct Columns {
 Result<std::vector<PhotometerReading>> parse_photometer_csv(const std::string& text, const std::string& label,
                                                             int max_code, DisplayLayer layer) {
   auto at = [&](int line, const std::string& rule) { return Error{label + " line " + std::to_string(line) + ": " + rule}; };
-  std::istringstream in(text);
+  // A UTF-8 byte-order mark (spreadsheets write one) is not part of the header.
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  std::istringstream in(text.compare(0, kBom.size(), kBom) == 0 ? text.substr(kBom.size()) : text);
   std::string raw;
   int line = 0;
   std::optional<Columns> columns;
@@ -61,7 +98,9 @@ Result<std::vector<PhotometerReading>> parse_photometer_csv(const std::string& t
     ++line;
     const std::string content = trimmed(raw);
     if (content.empty() || content.front() == '#') continue;
-    const std::vector<std::string> cells = fields(content);
+    auto split = fields(content);
+    if (!split.ok()) return at(line, split.error().message);
+    const std::vector<std::string>& cells = split.value();
     if (!columns) {
       if (parsed<double>(cells.front())) {
         return at(line, "missing header line `code,luminance_cd_m2` before the first reading");

@@ -11,7 +11,9 @@
 // the fit is on log luminance), `layer` (optional column) `far` or `near`, so
 // that one file can hold both layers of a dual-LCD prototype; rows of the
 // other layer are skipped. Columns may come in any order; an unknown column is
-// an error. A code may be read more than once. Every error names the file, the
+// an error. Fields may be quoted as RFC 4180 has it ("code","luminance_cd_m2"),
+// and a UTF-8 byte-order mark before the header is skipped: what a
+// spreadsheet's "save as CSV" writes. A code may be read more than once. Every error names the file, the
 // line and the rule.
 #pragma once
 

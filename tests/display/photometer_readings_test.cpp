@@ -57,6 +57,22 @@ TEST(PhotometerReadings, LayerColumnSelectsTheLayer) {
   EXPECT_EQ((*near)[2].line, 7);
 }
 
+// Issue 12: what a spreadsheet's "save as CSV" writes: a byte-order mark,
+// quoted fields (a quoted header, a quoted number, "" inside quotes).
+TEST(PhotometerReadings, ReadsWhatSpreadsheetsWrite) {
+  auto r = parse("\xEF\xBB\xBF\"code\",\"luminance_cd_m2\"\r\n0,\"1.5\"\r\n\"128\", 80.25\r\n255,700\r\n");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 3u);
+  EXPECT_EQ((*r)[0].luminance_cd_m2, 1.5);
+  EXPECT_EQ((*r)[1].code, 128);
+  EXPECT_EQ((*r)[2].line, 4);
+  // A quoted field keeps its comma, and so is one (bad) value, not two.
+  EXPECT_TRUE(rejected(kHeader + "0,\"1,5\"\n", " line 2", "must be a number (got `1,5`)"));
+  EXPECT_TRUE(rejected("\"code\"\"x\",luminance_cd_m2\n", " line 1", "got `code\"x`"));
+  EXPECT_TRUE(rejected(kHeader + "0,\"1.5\n", " line 2", "a quoted field does not end"));
+  EXPECT_TRUE(rejected(kHeader + "0,\"1.5\"x\n", " line 2", "after a quoted field"));
+}
+
 TEST(PhotometerReadings, RejectsAMissingHeader) {
   EXPECT_TRUE(rejected("0,1.5\n128,80\n255,700\n", " line 1", "missing header line `code,luminance_cd_m2`"));
   EXPECT_TRUE(rejected("# only comments\n", "", "no header line"));
