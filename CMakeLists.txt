@@ -23,6 +23,17 @@ set(CMAKE_C_FLAGS_SANITIZE "${CMAKE_CXX_FLAGS_SANITIZE}")
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 
+# CATRA_FUZZ=ON (clang only; scripts/fuzz.sh): every library also carries
+# libFuzzer's coverage instrumentation, and tests/fuzz/ builds the libFuzzer
+# harnesses beside their replay drivers. Use it with build type Sanitize.
+option(CATRA_FUZZ "build the libFuzzer harnesses (clang)" OFF)
+if(CATRA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CATRA_FUZZ=ON needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(cmake/dependencies.cmake)
 include(cmake/catra_library.cmake)
 

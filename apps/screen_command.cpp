@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -16,6 +18,8 @@
 #include "display/offscreen_display.h"
 #include "display/through_display_observer.h"
 #include "display/window_display.h"
+#include "engine/core/atomic_file.h"
+#include "engine/core/digest.h"
 #include "engine/core/version.h"
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
@@ -58,7 +62,51 @@ struct ScreenArgs {
   double slice_ms = 250.0;
   bool force = false;
   bool quiet = false;
+  std::string subject;
+  bool keep_subject_id = false;
+  std::string subject_salt;
 };
+
+// The salt of subject hashes: the file given, else one per user
+// ($XDG_CONFIG_HOME or ~/.config)/catra/subject-salt, made from 32 random
+// bytes the first time. Sessions hashed with one salt group together; without
+// the salt a hash cannot be checked against a guessed name.
+Result<std::string> subject_salt(const std::string& file) {
+  std::string path = file;
+  if (path.empty()) {
+    const char* xdg = std::getenv("XDG_CONFIG_HOME");
+    const char* home = std::getenv("HOME");
+    if ((!xdg || !*xdg) && (!home || !*home)) {
+      return Error{"--subject: no --subject-salt file given and no HOME to keep one in"};
+    }
+    path = (xdg && *xdg ? std::string(xdg) : std::string(home) + "/.config") + "/catra/subject-salt";
+    if (!std::filesystem::exists(path)) {
+      std::error_code ec;
+      std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
+      std::ifstream random("/dev/urandom", std::ios::binary);
+      std::string bytes(32, '\0');
+      if (ec || !random.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) {
+        return Error{"--subject: cannot make the salt file " + path};
+      }
+      static constexpr char kHex[] = "0123456789abcdef";
+      std::string hex;
+      for (unsigned char b : bytes) {
+        hex += kHex[b >> 4];
+        hex += kHex[b & 15];
+      }
+      CATRA_TRY(write_file_atomically(path, hex + "\n"));
+      std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
+    }
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{"--subject-salt " + path + ": cannot be read"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string salt = text.str();
+  while (!salt.empty() && (salt.back() == '\n' || salt.back() == '\r')) salt.pop_back();
+  if (salt.size() < 16) return Error{"--subject-salt " + path + ": must hold at least 16 characters"};
+  return salt;
+}
 
 int bad_input(const std::string& message) {
   std::cerr << "catra screen: " << message << "\n";
@@ -240,6 +288,15 @@ int run_screen(const ScreenArgs& a) {
     // refuses (issue 12: `--eye e1.toml` aborted with a filesystem_error).
     r.observer = a.observer;
     r.software_version = kSoftwareVersion;
+    if (!a.subject.empty()) {
+      if (a.keep_subject_id) {
+        r.subject = "id:" + a.subject;
+      } else {
+        auto salt = subject_salt(a.subject_salt);
+        if (!salt.ok()) return bad_input(salt.error().message);
+        r.subject = "hmac-sha256:" + hmac_sha256_hex(salt.value(), a.subject);
+      }
+    }
     auto created = SessionLog::create(log_path, r);
     if (!created.ok()) return bad_input(created.error().message);
     log = std::move(created.value());
@@ -316,6 +373,7 @@ int run_screen(const ScreenArgs& a) {
   }
   MapSet maps = result.value().maps;
   maps.eye = eye.name;
+  maps.subject = log->record().subject;
   if (Status s = write_maps_file(maps, dir + "/maps.json"); !s.ok()) {
     std::cerr << "catra screen: " << s.error().message << "\n";
     return kExitFailure;
@@ -416,12 +474,24 @@ CommandRun add_screen_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--force", a->force, "Replace a session already in --out");
   cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
+  cmd->add_option("--subject", a->subject,
+                  "Who is measured (an identifier of your study's, not a name): kept as its salted HMAC-SHA-256 "
+                  "unless --keep-subject-id; sessions of one subject group together in `study repeatability`")
+      ->check([](const std::string& s) { return s.empty() ? std::string("must not be empty") : std::string(); });
+  cmd->add_flag("--keep-subject-id", a->keep_subject_id, "--subject: keep the identifier as given, not hashed");
+  cmd->add_option("--subject-salt", a->subject_salt,
+                  "--subject: the salt file (default: ~/.config/catra/subject-salt, made on first use); share it "
+                  "between the machines of one study")
+      ->check(CLI::ExistingFile);
+  cmd->get_option("--keep-subject-id")->needs("--subject");
+  cmd->get_option("--subject-salt")->needs("--subject");
   // A resumed session takes everything from its log; a second source would
   // silently disagree with it.
   CLI::Option* resume = cmd->get_option("--resume");
   for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
                            "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
-                           "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference", "--catch-every"}) {
+                           "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference", "--catch-every",
+                           "--subject", "--keep-subject-id", "--subject-salt"}) {
     resume->excludes(cmd->get_option(name));
   }
   return [a]() { return run_screen(*a); };

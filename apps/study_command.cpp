@@ -5,6 +5,7 @@
 // analysis of real session folders.
 #include <unistd.h>
 
+#include <cstdlib>
 #include <iostream>
 
 #ifdef CATRA_WITH_MPI
@@ -29,12 +30,23 @@ struct StudyArgs {
   std::string rep_out;
 };
 
-// MPI for the length of a command: initialised only when the study runs, so
-// other subcommands never touch it. A binary started without mpirun is one rank.
+// MPI for the length of a command: initialised only when the study runs
+// under a launcher (mpirun, srun), so other subcommands, and a study started
+// by hand, never touch it: one rank, no MPI start-up, none of its
+// allocations that outlive MPI_Finalize (which LeakSanitizer reports).
+bool started_by_an_mpi_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"}) {
+    if (std::getenv(v) != nullptr) return true;
+  }
+  return false;
+}
+
 class MpiScope {
  public:
   MpiScope() {
 #ifdef CATRA_WITH_MPI
+    if (!started_by_an_mpi_launcher()) return;
+    active_ = true;
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
@@ -43,7 +55,7 @@ class MpiScope {
   }
   ~MpiScope() {
 #ifdef CATRA_WITH_MPI
-    MPI_Finalize();
+    if (active_) MPI_Finalize();
 #endif
   }
   int rank() const { return rank_; }
@@ -52,6 +64,7 @@ class MpiScope {
  private:
   int rank_ = 0;
   int size_ = 1;
+  bool active_ = false;
 };
 
 int run_study_command(const StudyArgs& a) {

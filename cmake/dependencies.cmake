@@ -4,6 +4,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)  # display/calibration.cpp only (slow to compile: kept out of headers)
 find_package(glm REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # engine/core/digest.cpp: SHA-256, HMAC
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(tomlplusplus REQUIRED)

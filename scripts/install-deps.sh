@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
-  libsqlite3-dev libgtest-dev libbenchmark-dev
+  libsqlite3-dev libgtest-dev libbenchmark-dev libssl-dev
   libceres-dev libeigen3-dev libglm-dev libboost-math-dev
   libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev

@@ -715,7 +715,9 @@ Status write_session_repeatability(const std::vector<std::string>& session_dirs,
     auto m = read_maps_file(d + "/maps.json");
     if (!m.ok()) return Error{"--sessions: " + m.error().message};
     const MapSet& maps = m.value();
-    arms_map[maps.prototype + " / " + maps.strategy][maps.eye].push_back(estimate_summary(maps));
+    // The subject the session names (--subject), else its eye.
+    arms_map[maps.prototype + " / " + maps.strategy][maps.subject.empty() ? maps.eye : maps.subject].push_back(
+        estimate_summary(maps));
   }
   Csv csv = repeatability_csv();
   ordered_json out = ordered_json::array();

@@ -76,6 +76,9 @@ struct MapSet {
   std::string strategy;
   std::uint64_t seed = 0;
   std::string eye;
+  // Who was measured, as the session log keeps it ("" none; "hmac-sha256:HEX"
+  // or "id:TEXT": session_log.h). Repeatability groups sessions by it.
+  std::string subject;
   double opacity_criterion = 0.2;
   Estimate pupil_radius_mm;
   double pitch_mm = 0.0;

@@ -24,6 +24,7 @@ ordered_json maps_to_json(const MapSet& m) {
   j["strategy"] = m.strategy;
   j["seed"] = m.seed;
   j["eye"] = m.eye;
+  if (!m.subject.empty()) j["subject"] = m.subject;  // only when the session named one
   j["opacity_criterion"] = m.opacity_criterion;
   j["pupil_radius_mm"] = estimate_json(m.pupil_radius_mm);
   j["grid"] = ordered_json{{"pitch_mm", m.pitch_mm}, {"beam_radius_mm", m.beam_radius_mm}};
@@ -123,6 +124,7 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
   str("prototype", m.prototype);
   str("strategy", m.strategy);
   str("eye", m.eye);
+  str("subject", m.subject);
   if (j.contains("seed") && j["seed"].is_number_unsigned()) m.seed = j["seed"].get<std::uint64_t>();
   if (j.contains("opacity_criterion")) {
     auto c = rd.number(j, "opacity_criterion", "");

@@ -57,7 +57,6 @@ MapSet BayesStrategy::maps() const {
   MapSet m;
   m.prototype = prototype_.name;
   m.strategy = "bayes";
-  m.seed = options_.seed;
   m.opacity_criterion = options_.opacity_criterion;
   m.pupil_radius_mm = pupil_->radius_mm();
   m.pitch_mm = scan_pitch_mm(prototype_);

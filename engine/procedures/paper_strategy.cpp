@@ -320,7 +320,6 @@ MapSet PaperStrategy::maps() const {
   MapSet m;
   m.prototype = prototype_.name;
   m.strategy = name_;
-  m.seed = options_.seed;
   m.opacity_criterion = options_.opacity_criterion;
   m.pupil_radius_mm = pupil_->radius_mm();
   m.pitch_mm = pitch_mm_;

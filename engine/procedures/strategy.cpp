@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "engine/core/config_table.h"
+#include "engine/core/digest.h"
 #include "engine/procedures/bayes_strategy.h"
 #include "engine/procedures/paper_strategy.h"
 #include "engine/procedures/quest_method.h"
@@ -140,6 +141,10 @@ Result<std::unique_ptr<Strategy>> make_strategy(const Prototype& prototype, cons
   CATRA_TRY(options.validate(prototype));
   SessionOptions o = options;
   if (o.maps.empty()) o.maps = measurable_maps(prototype);
+  // The session's seed also drives the simulated observer; a strategy gets a
+  // seed derived one way from it, so no strategy can rebuild the observer's
+  // draws (issue 12). The maps report the session's seed (SessionRunner).
+  o.seed = one_way_seed(options.seed, "catra strategy");
   if (o.strategy == "paper") return std::unique_ptr<Strategy>(new PaperStrategy(prototype, o));
   if (o.strategy == "quest") {
     return std::unique_ptr<Strategy>(new PaperStrategy(prototype, o, std::make_unique<QuestMethod>(prototype), "quest"));

@@ -47,7 +47,8 @@ CREATE TABLE session (
   eye_toml TEXT NOT NULL,
   eye_base_dir TEXT NOT NULL,
   observer TEXT NOT NULL,
-  software_version TEXT NOT NULL);
+  software_version TEXT NOT NULL,
+  subject TEXT NOT NULL DEFAULT '');
 CREATE TABLE trials (
   idx INTEGER PRIMARY KEY,
   task TEXT NOT NULL,
@@ -95,7 +96,7 @@ Result<std::unique_ptr<SessionLog>> SessionLog::create(const std::string& path, 
     m.bind(1, std::to_string(kSessionLogSchemaVersion));
     m.bind(2, r.software_version);
     if (sqlite3_step(m.get()) != SQLITE_DONE) return log->sql_error("write");
-    Statement s(db, "INSERT INTO session VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);");
+    Statement s(db, "INSERT INTO session VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);");
     if (!s.ok()) return log->sql_error("prepare");
     s.bind(1, r.options_json);
     s.bind(2, static_cast<std::int64_t>(r.seed));
@@ -106,6 +107,7 @@ Result<std::unique_ptr<SessionLog>> SessionLog::create(const std::string& path, 
     s.bind(7, r.eye_base_dir);
     s.bind(8, r.observer);
     s.bind(9, r.software_version);
+    s.bind(10, r.subject);
     if (sqlite3_step(s.get()) != SQLITE_DONE) return log->sql_error("write");
   }
   CATRA_TRY(log->exec("COMMIT;"));
@@ -132,12 +134,16 @@ Status SessionLog::read_record() {
     Statement m(db_, "SELECT value FROM meta WHERE key = 'schema_version';");
     if (!m.ok() || sqlite3_step(m.get()) != SQLITE_ROW) return Error{path_ + ": not a catra session log (no schema version)"};
     const std::string v = m.text(0);
-    if (v != std::to_string(kSessionLogSchemaVersion)) {
-      return Error{path_ + ": session log schema version " + v + " is not the one this catra reads (" +
+    int version = 0;
+    for (char c : v) version = c >= '0' && c <= '9' && version < 1000 ? version * 10 + (c - '0') : -1;
+    if (v.empty() || version < 1) return Error{path_ + ": session log schema version `" + v + "` is not a version"};
+    if (version > kSessionLogSchemaVersion) {
+      return Error{path_ + ": session log schema version " + v + " was written by a newer catra (this one reads 1 to " +
                    std::to_string(kSessionLogSchemaVersion) + ")"};
     }
+    if (version < kSessionLogSchemaVersion) CATRA_TRY(migrate_from(version));
   }
-  Statement s(db_, "SELECT options_json, seed, prototype_name, prototype_toml, eye_label, eye_toml, eye_base_dir, observer, software_version FROM session WHERE id = 1;");
+  Statement s(db_, "SELECT options_json, seed, prototype_name, prototype_toml, eye_label, eye_toml, eye_base_dir, observer, software_version, subject FROM session WHERE id = 1;");
   if (!s.ok() || sqlite3_step(s.get()) != SQLITE_ROW) return Error{path_ + ": session log has no session record"};
   record_.options_json = s.text(0);
   record_.seed = static_cast<std::uint64_t>(sqlite3_column_int64(s.get(), 1));
@@ -148,7 +154,32 @@ Status SessionLog::read_record() {
   record_.eye_base_dir = s.text(6);
   record_.observer = s.text(7);
   record_.software_version = s.text(8);
+  record_.subject = s.text(9);
   return {};
+}
+
+// Each step in one transaction: a log is at one version or the next, never
+// in between, whatever stops the process (the steps are SQLite DDL, which
+// is transactional). The log records when it was migrated and from what.
+Status SessionLog::migrate_from(int version) {
+  CATRA_TRY(exec("BEGIN IMMEDIATE;"));
+  auto step = [&]() -> Status {
+    if (version < 2) CATRA_TRY(exec("ALTER TABLE session ADD COLUMN subject TEXT NOT NULL DEFAULT '';"));
+    Statement m(db_, "UPDATE meta SET value = ?1 WHERE key = 'schema_version';");
+    if (!m.ok()) return sql_error("prepare");
+    m.bind(1, std::to_string(kSessionLogSchemaVersion));
+    if (sqlite3_step(m.get()) != SQLITE_DONE) return sql_error("migrate");
+    Statement note(db_, "INSERT OR REPLACE INTO meta(key, value) VALUES (?1, strftime('%Y-%m-%dT%H:%M:%SZ','now'));");
+    if (!note.ok()) return sql_error("prepare");
+    note.bind(1, "migrated_from_" + std::to_string(version) + "_utc");
+    if (sqlite3_step(note.get()) != SQLITE_DONE) return sql_error("migrate");
+    return {};
+  }();
+  if (!step.ok()) {
+    (void)exec("ROLLBACK;");
+    return Error{step.error().message + " (migrating from schema version " + std::to_string(version) + ")"};
+  }
+  return exec("COMMIT;");
 }
 
 Result<std::vector<LoggedTrial>> SessionLog::trials() const {

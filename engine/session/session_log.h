@@ -17,7 +17,10 @@ struct sqlite3;
 
 namespace catra {
 
-inline constexpr int kSessionLogSchemaVersion = 1;
+// Schema versions (docs/session-log.md): 1 the first; 2 adds session.subject.
+// A log of an older version is migrated when it is opened to resume
+// (SessionLog::open); one of a newer version is refused.
+inline constexpr int kSessionLogSchemaVersion = 2;
 
 // What the log records of how a session was set up; enough to rebuild it.
 struct SessionRecord {
@@ -30,6 +33,10 @@ struct SessionRecord {
   std::string eye_base_dir;    // where its images are resolved
   std::string observer;        // "simulated", ...
   std::string software_version;
+  // Who was measured (issue 12): "" none, "hmac-sha256:HEX" (the identifier
+  // given, salted and hashed: the default) or "id:TEXT" (as given, only with
+  // --keep-subject-id). Nothing else identifying is kept.
+  std::string subject;
   int schema_version = kSessionLogSchemaVersion;
 };
 
@@ -63,6 +70,7 @@ class SessionLog {
   Status exec(const std::string& sql);
   Error sql_error(const std::string& what) const;
   Status read_record();
+  Status migrate_from(int version);
 
   sqlite3* db_;
   std::string path_;

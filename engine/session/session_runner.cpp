@@ -82,6 +82,7 @@ MapSet SessionRunner::finish_maps(MapSet m) const {
     realigned += t.response.realigned;
   }
   m.responses = responses;
+  m.seed = options_.seed;  // the session's; the strategy only ever had a seed derived from it
   if (m.summary.cataract_outcome.empty()) m.summary.cataract_outcome = cataract_outcome_for(m.summary.cataract_p);
   m.realignments = realigned;
   m.duration_s = trials_.empty() ? 0.0 : trials_.back().session_time_s;

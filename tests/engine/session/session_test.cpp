@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/session/session_log.h"
 #include "tests/test_support.h"
 
 namespace catra {
@@ -67,7 +68,7 @@ TEST(Session, LogHoldsEveryResponseAndTheSetup) {
   const std::string db = dir + "/session.sqlite";
   EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials"), maps["responses"]["total"].get<int>());
   EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM trials WHERE task = 'psf'"), maps["responses"]["psf"].get<int>());
-  EXPECT_EQ(count_rows(db, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'schema_version'"), 1);
+  EXPECT_EQ(count_rows(db, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'schema_version'"), kSessionLogSchemaVersion);
   EXPECT_EQ(count_rows(db, "SELECT seed FROM session"), 9);
   EXPECT_EQ(count_rows(db, "SELECT COUNT(*) FROM session WHERE prototype_toml LIKE '%layer_gap_mm = 24%' "
                            "AND eye_toml LIKE '%e2-nuclear%' AND options_json LIKE '%\"strategy\":\"bayes\"%' "

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# CI stage after the tests (issue 12): one clang build, type Sanitize
+# (AddressSanitizer + UndefinedBehaviorSanitizer, every finding fatal) with
+# the libFuzzer harnesses, into build-sanitize/; then
+#   1. the whole test suite under the sanitizers (ctest, as scripts/test.sh);
+#   2. each parser's libFuzzer harness for FUZZ_SECONDS (default 60) from its
+#      seed corpus (scripts/fuzz.sh).
+# ThreadSanitizer needs a build of its own: scripts/sanitize.sh --tsan builds
+# build-tsan/ and runs the study runner's tests (threads and MPI) under it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/install-deps.sh
+root=$(pwd)
+
+tsan=0
+[ "${1:-}" = "--tsan" ] && tsan=1
+if [ $tsan = 1 ]; then
+  build=build-tsan
+  flags=(-DCMAKE_BUILD_TYPE=Sanitize -DCATRA_TSAN=ON)
+else
+  build=build-sanitize
+  flags=(-DCMAKE_BUILD_TYPE=Sanitize -DCATRA_FUZZ=ON)
+fi
+mkdir -p "$build"
+log=$build/build.log
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  if ! CC=clang CXX=clang++ cmake -S . -B "$build" "${flags[@]}" >"$log" 2>&1; then
+    cat "$log" >&2
+    echo "catra: configuring $build failed (log: $log)" >&2
+    exit 1
+  fi
+fi
+echo "catra: building $build (clang, sanitizers)" >&2
+if ! cmake --build "$build" -j"$(nproc)" >"$log" 2>&1; then
+  tail -50 "$log" >&2
+  echo "catra: the sanitizer build failed (log: $log)" >&2
+  exit 1
+fi
+
+# Every finding ends the test that made it.
+export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+# Leaks are checked in every test but those whose processes load the Mesa GL
+# drivers or Open MPI: both keep allocations past exit from plugins they have
+# already unloaded, so LeakSanitizer can neither attribute nor suppress them.
+# Those tests still run under ASan (memory errors) and UBSan.
+foreign='^(OffscreenPresenter|WindowPresenter|WindowSession|ThroughDisplaySession|DisplayCli|PersonSession)\.|Mpi'
+
+run_ctest() {
+  if [ -n "${DISPLAY:-}" ]; then
+    ctest --output-on-failure -j"$(nproc)" --timeout 1500 "$@"
+  else
+    xvfb-run -a -s "-screen 0 1920x1200x24 -noreset" ctest --output-on-failure -j"$(nproc)" --timeout 1500 "$@"
+  fi
+}
+
+cd "$build"
+if [ $tsan = 1 ]; then
+  run_ctest -R '^Study\.'
+  exit 0
+fi
+run_ctest -E "$foreign"
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -R "$foreign"
+cd "$root"
+./scripts/fuzz.sh "$build"
