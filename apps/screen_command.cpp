@@ -298,7 +298,16 @@ int run_screen(const ScreenArgs& a) {
       }
     }
     auto created = SessionLog::create(log_path, r);
-    if (!created.ok()) return bad_input(created.error().message);
+    if (!created.ok()) {
+      // Not the input's fault (the folder was writable a moment ago): a
+      // failure, exit 1. Nothing half-made stays behind to block a retry.
+      std::cerr << "catra screen: " << created.error().message << "\n";
+      for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm"}) {
+        std::error_code ec;
+        std::filesystem::remove(dir + f, ec);
+      }
+      return kExitFailure;
+    }
     log = std::move(created.value());
   }
 

@@ -10,7 +10,13 @@ namespace catra {
 MissCheck::MissCheck(const NodeLattice& lattice, std::uint64_t seed) {
   int inside = 0;
   for (int n = 0; n < lattice.size(); ++n) inside += lattice.inside[n];
-  constexpr int kDraws = 256;
+  // The same draws all session long (common random numbers: p_missed moves
+  // only with the answers). 256 left a heavy tail: some draw sets keep the
+  // estimate of a healthy eye's miss probability above the 5% stop for
+  // 1,257 answers (dual LCD, e1-healthy, one of six seeds). 512 on the same
+  // eye, seeds 1-8: 106 to 348 answers; the phone planner's p95 unchanged
+  // (14 ms), its max 75 ms. (Tuned on the example eye; issue 12's note.)
+  constexpr int kDraws = 512;
   normals_.resize(inside, kDraws);
   Rng rng(seed, 0, RngComponent::kStrategy);
   for (int d = 0; d < kDraws; ++d) {

@@ -64,14 +64,31 @@ CREATE TABLE trials (
 
 SessionLog::~SessionLog() { sqlite3_close(db_); }
 
+// What a failed write means for the person's answers: a full disk, a file
+// size limit or a read-only folder stops the session with every answer up to
+// the last one kept (each is committed before the next stimulus), and the
+// session continues with --resume once the cause is gone.
+static std::string storage_hint(int code) {
+  switch (code & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+      return " (no room or no permission to write: the disk may be full or the folder read-only; every answer "
+             "logged so far is kept, and `catra screen --resume` continues the session once it can write again)";
+    default:
+      return "";
+  }
+}
+
 Error SessionLog::sql_error(const std::string& what) const {
-  return Error{path_ + ": session log " + what + ": " + sqlite3_errmsg(db_)};
+  return Error{path_ + ": session log " + what + ": " + sqlite3_errmsg(db_) + storage_hint(sqlite3_extended_errcode(db_))};
 }
 
 Status SessionLog::exec(const std::string& sql) {
   char* msg = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &msg) != SQLITE_OK) {
-    Error e{path_ + ": session log: " + (msg ? msg : "error")};
+    Error e{path_ + ": session log: " + (msg ? msg : "error") + storage_hint(sqlite3_extended_errcode(db_))};
     sqlite3_free(msg);
     return e;
   }
@@ -82,12 +99,15 @@ Result<std::unique_ptr<SessionLog>> SessionLog::create(const std::string& path, 
   if (std::filesystem::exists(path)) return Error{path + ": a session log already exists here (use --resume to continue it)"};
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
-    Error e{path + ": cannot create the session log: " + sqlite3_errmsg(db)};
+    Error e{path + ": cannot create the session log: " + sqlite3_errmsg(db) + storage_hint(sqlite3_extended_errcode(db))};
     sqlite3_close(db);
     return e;
   }
   std::unique_ptr<SessionLog> log(new SessionLog(db, path));
   CATRA_TRY(log->exec("PRAGMA synchronous = FULL;"));
+  // A short write-ahead log (64 pages, 256 KB, not SQLite's 4 MB): a nearly full
+  // disk still takes a session, and the log file holds the answers sooner.
+  CATRA_TRY(log->exec("PRAGMA wal_autocheckpoint = 64;"));
   CATRA_TRY(log->exec(kCreateSql));
   CATRA_TRY(log->exec("BEGIN;"));
   {
@@ -125,6 +145,9 @@ Result<std::unique_ptr<SessionLog>> SessionLog::open(const std::string& path) {
   }
   std::unique_ptr<SessionLog> log(new SessionLog(db, path));
   CATRA_TRY(log->exec("PRAGMA synchronous = FULL;"));
+  // A short write-ahead log (64 pages, 256 KB, not SQLite's 4 MB): a nearly full
+  // disk still takes a session, and the log file holds the answers sooner.
+  CATRA_TRY(log->exec("PRAGMA wal_autocheckpoint = 64;"));
   CATRA_TRY(log->read_record());
   return log;
 }

@@ -109,8 +109,8 @@ TEST(BayesStrategy, ReachesThePapersAccuracyInAQuarterOfItsResponses) {
 }
 
 TEST(BayesStrategy, AHealthyEyeEndsWithNoOpacityFirmlyBelieved) {
-  // On the dual LCD (seed 1: 183 responses; the phone's finer lattice takes
-  // far longer, see the closing note of issue 5). A clear lens asks no PSF
+  // On the dual LCD (seed 1: 348 responses, seeds 1-8: 106 to 348; the
+  // phone's finer lattice takes far longer, see the closing note of issue 5). A clear lens asks no PSF
   // questions.
   const BayesRun d = run("e1-healthy", "dual_lcd");
   EXPECT_FALSE(d.maps.summary.cataract_decision);

@@ -189,6 +189,48 @@ TEST(Session, ASecondProcessCannotWriteARunningSession) {
   EXPECT_EQ(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials"), 200);
 }
 
+// Issue 12: a full disk mid-session. The file-size limit (ulimit -f, with
+// SIGXFSZ ignored, so that a write past it fails with EFBIG as a full disk's
+// fails with ENOSPC) stands in for the disk, which a test cannot fill
+// without root. The session stops with exit 1 and a message that says what
+// to do; the log stays valid (integrity_check), holds what was answered, and
+// resumes once there is room to the maps of the uninterrupted session.
+TEST(Session, AFullDiskStopsCleanlyAndTheSessionResumes) {
+  const std::string dir = test::temp_dir("session-disk-full");
+  const std::string eye = test::eye_path("e2-nuclear");
+  const std::string args = " --quiet --strategy paper --eye " + test::shell_quote(eye) + " --seed 7 --out ";
+  auto full = test::run_catra("screen" + args + test::shell_quote(dir + "/full"));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const json expected = deterministic_part(dir + "/full/maps.json");
+
+  const std::string out = dir + "/limited";
+  const std::string err = dir + "/limited.err";
+  const std::string cmd = "sh -c \"trap '' XFSZ; ulimit -f 160; exec " + std::string(CATRA_BINARY) + " screen" + args +
+                          test::shell_quote(out) + "\" 2>" + test::shell_quote(err);
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << test::read_text(err);
+  const std::string message = test::read_text(err);
+  EXPECT_NE(message.find("the disk may be full"), std::string::npos) << message;
+  EXPECT_NE(message.find("--resume"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(out + "/maps.json"));
+  const int logged = count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials");
+  EXPECT_GT(logged, 0);
+  EXPECT_LT(logged, expected["responses"]["total"].get<int>());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2((out + "/session.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 0))), "ok");
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+
+  auto resumed = test::run_catra("screen --quiet --resume " + test::shell_quote(out));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(deterministic_part(out + "/maps.json"), expected);
+}
+
 TEST(Session, ResumeRefusesALogThatDoesNotReplay) {
   const std::string dir = test::temp_dir("session-tampered");
   auto r = test::run_catra("screen --quiet --eye " + test::eye_path("e2-nuclear") + " --max-responses 40 --out " + dir);
