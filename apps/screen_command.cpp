@@ -191,6 +191,9 @@ int run_screen(const ScreenArgs& a) {
     auto locked = FolderLock::acquire(dir, "session");
     if (!locked.ok()) return bad_input("--resume " + locked.error().message);
     lock = std::move(locked).value();
+    // What a writer killed while writing maps.json or an image left behind.
+    remove_partial_files(dir);
+    remove_partial_files(dir + "/images");
     auto opened = SessionLog::open(dir + "/session.sqlite");
     if (!opened.ok()) return bad_input("--resume: " + opened.error().message);
     log = std::move(opened.value());

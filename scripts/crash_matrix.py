@@ -9,8 +9,8 @@ kills land while the maps and images are written), each time resumed with
 the log passes SQLite's integrity check and holds every answer it held
 before (same index, same answer: nothing lost or rewritten). At the end: the
 same number of answers and the same maps.json (timings aside) as the
-uninterrupted session. Prints one row per cell and a total; exit 1 on any
-loss or difference.
+uninterrupted session, and no temporary file left behind. Prints one row per
+cell and a total; exit 1 on any loss or difference.
 
   scripts/crash_matrix.py --catra build/apps/catra --kills 50 --out /tmp/crash
 """
@@ -111,7 +111,13 @@ def main():
                 stderr=subprocess.PIPE)
             same = final.returncode == 0 and maps(os.path.join(run_dir, "maps.json")) == expected
             n = len(answers(os.path.join(run_dir, "session.sqlite")) or [])
-            ok = same and lost == 0 and n == expected["responses"]["total"]
+            # A kill while maps.json or an image was written leaves a
+            # temporary file; the resume removes it.
+            leftovers = [f for d in (run_dir, os.path.join(run_dir, "images")) if os.path.isdir(d)
+                         for f in os.listdir(d) if ".partial-" in f]
+            if leftovers:
+                print(f"{cell}: temporary files left: {leftovers}", file=sys.stderr)
+            ok = same and lost == 0 and n == expected["responses"]["total"] and not leftovers
             failures += 0 if ok else 1
             total_kills += kills
             total_answers += n

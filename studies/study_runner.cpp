@@ -418,9 +418,7 @@ Result<StudyResults> run_study(const StudySpec& spec, const std::string& dir, co
       // A run killed while writing a record leaves its partial copy
       // (write_file_atomically); the record itself is then missing, and the
       // job reruns. The copies go.
-      for (const auto& e : std::filesystem::directory_iterator(dir + "/jobs", ec)) {
-        if (e.path().filename().string().find(".partial-") != std::string::npos) std::filesystem::remove(e.path(), ec);
-      }
+      remove_partial_files(dir + "/jobs");
       for (int k = 0; k < n; ++k) done[k] = std::filesystem::exists(job_path(dir, k)) ? 1 : 0;
       return {};
     }();

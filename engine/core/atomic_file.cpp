@@ -64,4 +64,16 @@ Status write_path_atomically(const std::string& path, const std::function<Status
   return sync_and_rename(tmp, path);
 }
 
+int remove_partial_files(const std::string& dir) {
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".partial-") != std::string::npos && e.is_regular_file(ec)) {
+      removed += std::filesystem::remove(e.path(), ec) ? 1 : 0;
+    }
+  }
+  return removed;
+}
+
 }  // namespace catra

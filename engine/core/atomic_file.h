@@ -16,5 +16,8 @@ Status write_file_atomically(const std::string& path, const std::string& content
 // writers that take a path, such as image libraries), then renames it into
 // place. `write` returns an Error to abandon the file.
 Status write_path_atomically(const std::string& path, const std::function<Status(const std::string&)>& write);
+// Removes the temporary files a killed writer left in `dir` (".NAME.partial-PID.EXT");
+// returns how many. Call it only while holding the folder's lock.
+int remove_partial_files(const std::string& dir);
 
 }  // namespace catra
