@@ -88,13 +88,7 @@ Result<std::string> subject_salt(const std::string& file) {
       if (ec || !random.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) {
         return Error{"--subject: cannot make the salt file " + path};
       }
-      static constexpr char kHex[] = "0123456789abcdef";
-      std::string hex;
-      for (unsigned char b : bytes) {
-        hex += kHex[b >> 4];
-        hex += kHex[b & 15];
-      }
-      CATRA_TRY(write_file_atomically(path, hex + "\n"));
+      CATRA_TRY(write_file_atomically(path, to_hex(bytes) + "\n"));
       std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
     }
   }

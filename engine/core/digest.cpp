@@ -15,6 +15,22 @@ Sha256 sha256(std::string_view bytes) {
   return out;
 }
 
+std::string to_hex(std::string_view bytes) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string hex;
+  hex.reserve(2 * bytes.size());
+  for (char c : bytes) {
+    const auto b = static_cast<unsigned char>(c);
+    hex += kHex[b >> 4];
+    hex += kHex[b & 15];
+  }
+  return hex;
+}
+
+std::string to_hex(const Sha256& digest) {
+  return to_hex(std::string_view(reinterpret_cast<const char*>(digest.data()), digest.size()));
+}
+
 std::string hmac_sha256_hex(std::string_view key, std::string_view message) {
   Sha256 mac{};
   unsigned int length = 0;
@@ -22,13 +38,7 @@ std::string hmac_sha256_hex(std::string_view key, std::string_view message) {
                                  reinterpret_cast<const unsigned char*>(message.data()), message.size(), mac.data(),
                                  &length);
   CATRA_CHECK(ok != nullptr && length == mac.size(), "HMAC-SHA-256 failed (OpenSSL)");
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (std::uint8_t b : mac) {
-    hex += kHex[b >> 4];
-    hex += kHex[b & 15];
-  }
-  return hex;
+  return to_hex(mac);
 }
 
 std::uint64_t one_way_seed(std::uint64_t seed, std::string_view purpose) {

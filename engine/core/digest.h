@@ -13,6 +13,9 @@ namespace catra {
 using Sha256 = std::array<std::uint8_t, 32>;
 
 Sha256 sha256(std::string_view bytes);
+// Bytes as lower-case hex digits, two per byte.
+std::string to_hex(std::string_view bytes);
+std::string to_hex(const Sha256& digest);
 // HMAC-SHA-256 (RFC 2104) of `message` under `key`, as 64 lower-case hex digits.
 std::string hmac_sha256_hex(std::string_view key, std::string_view message);
 

@@ -6,15 +6,7 @@
 namespace catra {
 namespace {
 
-std::string hex(const Sha256& d) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string s;
-  for (std::uint8_t b : d) {
-    s += kHex[b >> 4];
-    s += kHex[b & 15];
-  }
-  return s;
-}
+std::string hex(const Sha256& d) { return to_hex(d); }
 
 TEST(Digest, Sha256OfTheFipsExamples) {
   // FIPS 180-2, appendix B.1 and the empty message.
