@@ -79,7 +79,11 @@ def main():
             wall = time.monotonic() - t0
             expected = maps(os.path.join(ref_dir, "maps.json"))
             kept, lost, kills = [], 0, 0
-            for k in range(a.kills):
+            # Until KILLS processes have been killed (a run that ends before its
+            # moment is not a kill; at most 4 x KILLS runs).
+            k = -1
+            while kills < a.kills and k < 4 * a.kills:
+                k += 1
                 cmd = [a.catra] + (["screen", "--quiet", "--resume", run_dir, "--pace-ms", str(a.pace_ms)]
                                    if os.path.exists(os.path.join(run_dir, "session.sqlite"))
                                    else args + ["--out", run_dir, "--pace-ms", str(a.pace_ms)])

@@ -55,9 +55,6 @@ Result<Eye> parse(const std::string& text) { return parse_eye_toml(text, kLabel,
   return rejected(parse(text), kLabel, key, rule);
 }
 
-// A region that is fine apart from the key under test.
-constexpr const char* kClear = "transmission = 0.5\n";
-
 // ---------------------------------------------------------------- the file
 
 TEST(EyeFile, RejectsInvalidToml) {
