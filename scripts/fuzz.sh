@@ -9,13 +9,28 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-sanitize}
 seconds=${FUZZ_SECONDS:-60}
+harnesses=(eye prototype study photometer_csv maps_json quest_spec)
+
+# Builds the harnesses alone when the build folder lacks them (a CI stage of
+# its own: clang, build type Sanitize, -DCATRA_FUZZ=ON).
+./scripts/install-deps.sh --sanitizers
+targets=()
+for h in "${harnesses[@]}"; do targets+=("catra_fuzz_$h"); done
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  mkdir -p "$build"
+  CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize -DCATRA_FUZZ=ON >"$build/configure.log" 2>&1 ||
+    { cat "$build/configure.log" >&2; exit 1; }
+fi
+echo "catra: building the fuzzing harnesses in $build" >&2
+cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" >"$build/fuzz-build.log" 2>&1 ||
+  { tail -50 "$build/fuzz-build.log" >&2; echo "catra: building the harnesses failed" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 printf '%-16s %10s %8s %s\n' harness inputs seconds corpus >&2
-for dir in tests/fuzz/corpus/*/; do
-  name=$(basename "$dir")
+for name in "${harnesses[@]}"; do
+  dir=tests/fuzz/corpus/$name/
   bin=$build/tests/fuzz/catra_fuzz_$name
   [ -x "$bin" ] || { echo "catra: $bin is missing (build with -DCATRA_FUZZ=ON)" >&2; exit 1; }
   mkdir -p "$work/$name" "$work/$name-crash"

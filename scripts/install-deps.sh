@@ -17,6 +17,11 @@ packages=(
   xvfb xauth xdotool
   gnuplot-nox fonts-dejavu-core python3
 )
+# scripts/sanitize.sh and scripts/fuzz.sh: clang with its sanitizer and
+# libFuzzer runtimes, and llvm-symbolizer for readable reports.
+if [ "${1:-}" = "--sanitizers" ]; then
+  packages+=(clang libclang-rt-14-dev llvm-14)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

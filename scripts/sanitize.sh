@@ -9,7 +9,7 @@
 # build-tsan/ and runs the study runner's tests (threads and MPI) under it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/install-deps.sh
+./scripts/install-deps.sh --sanitizers
 root=$(pwd)
 
 tsan=0
@@ -30,8 +30,16 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     exit 1
   fi
 fi
+# What the checks run, not the benchmarks: catra, the test suite and the
+# fuzzing harnesses with their replay drivers.
+targets=(catra catra_tests)
+if [ $tsan = 0 ]; then
+  for h in eye prototype study photometer_csv maps_json quest_spec; do
+    targets+=("catra_fuzz_$h" "catra_fuzz_replay_$h")
+  done
+fi
 echo "catra: building $build (clang, sanitizers)" >&2
-if ! cmake --build "$build" -j"$(nproc)" >"$log" 2>&1; then
+if ! cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" >"$log" 2>&1; then
   tail -50 "$log" >&2
   echo "catra: the sanitizer build failed (log: $log)" >&2
   exit 1
