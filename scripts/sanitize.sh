@@ -53,7 +53,7 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
 # drivers or Open MPI: both keep allocations past exit from plugins they have
 # already unloaded, so LeakSanitizer can neither attribute nor suppress them.
 # Those tests still run under ASan (memory errors) and UBSan.
-foreign='^(OffscreenPresenter|WindowPresenter|WindowSession|ThroughDisplaySession|DisplayCli|PersonSession)\.|Mpi'
+foreign='^(OffscreenPresenter|WindowPresenter|WindowSession|ThroughDisplaySession|DisplayCli|PersonSession)\.|ReferenceFrames\.|Mpi'
 
 run_ctest() {
   if [ -n "${DISPLAY:-}" ]; then
