@@ -28,11 +28,6 @@ constexpr double kMaxExpandedValues = 1e7;
 // How close the last value must be to the sequence (the rule).
 constexpr double kRangeTolerance = 1e-9;
 
-std::string join(const std::vector<std::string>& names, const std::string& sep = ", ") {
-  std::string s;
-  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? sep : "") + names[i];
-  return s;
-}
 
 // Grid values computed as a + i * step carry binary noise (0.8 + 3 * 0.2 =
 // 1.4000000000000001); 12 significant digits print them as written and keep
@@ -117,7 +112,7 @@ std::optional<std::size_t> find_dimension(const std::vector<GridDimension>& dims
 std::string dimension_names(const std::vector<GridDimension>& dims) {
   std::vector<std::string> n;
   for (const auto& d : dims) n.push_back(d.name);
-  return join(n);
+  return join_names(n);
 }
 
 QuestSpec parse_spec_or_throw(const Json& j) {
@@ -126,12 +121,12 @@ QuestSpec parse_spec_or_throw(const Json& j) {
                                                  "responses", "prior", "marginalise", "stop", "tie_tolerance"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(kKeys.begin(), kKeys.end(), it.key()) == kKeys.end())
-      throw SpecError{"unknown key \"" + it.key() + "\" (expected " + join(kKeys) + ")"};
+      throw SpecError{"unknown key \"" + it.key() + "\" (expected " + join_names(kKeys) + ")"};
   for (const char* required : {"function", "stimulus", "parameters", "outcomes"})
     if (!j.contains(required)) throw SpecError{std::string(required) + ": missing (required)"};
 
   QuestSpec s;
-  if (!j["function"].is_string()) throw SpecError{"function: must be a string (one of " + join(psychometric_names()) + ")"};
+  if (!j["function"].is_string()) throw SpecError{"function: must be a string (one of " + join_names(psychometric_names()) + ")"};
   s.function = j["function"].get<std::string>();
   s.grid.stimuli = dimensions(j["stimulus"], "stimulus");
   s.grid.parameters = dimensions(j["parameters"], "parameters");
@@ -143,7 +138,7 @@ QuestSpec parse_spec_or_throw(const Json& j) {
     for (std::size_t i = 0; i < s.responses.size(); ++i)
       if (std::find(s.grid.outcomes.begin(), s.grid.outcomes.end(), s.responses[i]) == s.grid.outcomes.end())
         throw SpecError{"responses[" + std::to_string(i) + "]: \"" + s.responses[i] + "\" is not an outcome (" +
-                        join(s.grid.outcomes) + ")"};
+                        join_names(s.grid.outcomes) + ")"};
   }
 
   if (j.contains("prior")) {
@@ -207,7 +202,12 @@ QuestSpec parse_spec_or_throw(const Json& j) {
 
 }  // namespace
 
-std::string join_names(const std::vector<std::string>& names, const std::string& sep) { return join(names, sep); }
+std::string join_names(const std::vector<std::string>& names, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? sep : "") + names[i];
+  return s;
+}
+
 
 planner::Result<QuestSpec> parse_quest_spec(const Json& j) {
   try {

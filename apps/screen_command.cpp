@@ -83,12 +83,8 @@ Result<std::string> subject_salt(const std::string& file) {
     if (!std::filesystem::exists(path)) {
       std::error_code ec;
       std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
-      std::ifstream random("/dev/urandom", std::ios::binary);
-      std::string bytes(32, '\0');
-      if (ec || !random.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) {
-        return Error{"--subject: cannot make the salt file " + path};
-      }
-      CATRA_TRY(write_file_atomically(path, to_hex(bytes) + "\n"));
+      if (ec) return Error{"--subject: cannot make the folder of the salt file " + path + ": " + ec.message()};
+      CATRA_TRY(write_file_atomically(path, to_hex(random_bytes(32)) + "\n"));
       std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
     }
   }

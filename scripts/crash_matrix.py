@@ -98,11 +98,11 @@ def main():
                 if proc.returncode not in (0, -signal.SIGKILL):
                     # A session folder without a log yet (killed before it was
                     # made) starts afresh; anything else is a failure.
-                    if "no session log" not in err and "not a catra session log" not in err:
+                    if "no session log" in err or "not a catra session log" in err:
+                        subprocess.run(["rm", "-rf", run_dir], check=True)
+                    else:
                         print(f"{cell}: run {k} exited {proc.returncode}: {err}", file=sys.stderr)
                         failures += 1
-                    if "not a catra session log" in err or "no session log" in err:
-                        subprocess.run(["rm", "-rf", run_dir], check=True)
                 now = answers(os.path.join(run_dir, "session.sqlite"))
                 if now is None:
                     subprocess.run(["rm", "-rf", run_dir], check=True)

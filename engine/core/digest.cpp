@@ -2,6 +2,7 @@
 
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
+#include <openssl/rand.h>
 
 #include "engine/core/error.h"
 
@@ -13,6 +14,13 @@ Sha256 sha256(std::string_view bytes) {
   const int ok = EVP_Digest(bytes.data(), bytes.size(), out.data(), &length, EVP_sha256(), nullptr);
   CATRA_CHECK(ok == 1 && length == out.size(), "SHA-256 failed (OpenSSL)");
   return out;
+}
+
+std::string random_bytes(std::size_t n) {
+  std::string bytes(n, '\0');
+  const int ok = RAND_bytes(reinterpret_cast<unsigned char*>(bytes.data()), static_cast<int>(n));
+  CATRA_CHECK(ok == 1, "RAND_bytes failed (OpenSSL)");
+  return bytes;
 }
 
 std::string to_hex(std::string_view bytes) {

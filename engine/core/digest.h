@@ -13,6 +13,8 @@ namespace catra {
 using Sha256 = std::array<std::uint8_t, 32>;
 
 Sha256 sha256(std::string_view bytes);
+// `n` bytes from OpenSSL's cryptographically secure generator (RAND_bytes).
+std::string random_bytes(std::size_t n);
 // Bytes as lower-case hex digits, two per byte.
 std::string to_hex(std::string_view bytes);
 std::string to_hex(const Sha256& digest);

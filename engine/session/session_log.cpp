@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <charconv>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -158,8 +159,8 @@ Status SessionLog::read_record() {
     if (!m.ok() || sqlite3_step(m.get()) != SQLITE_ROW) return Error{path_ + ": not a catra session log (no schema version)"};
     const std::string v = m.text(0);
     int version = 0;
-    for (char c : v) version = c >= '0' && c <= '9' && version < 1000 ? version * 10 + (c - '0') : -1;
-    if (v.empty() || version < 1) return Error{path_ + ": session log schema version `" + v + "` is not a version"};
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), version);
+    if (ec != std::errc() || end != v.data() + v.size() || version < 1) return Error{path_ + ": session log schema version `" + v + "` is not a version"};
     if (version > kSessionLogSchemaVersion) {
       return Error{path_ + ": session log schema version " + v + " was written by a newer catra (this one reads 1 to " +
                    std::to_string(kSessionLogSchemaVersion) + ")"};
