@@ -13,13 +13,13 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/subject_id.h"
 #include "display/direct_display.h"
 #include "display/human_observer.h"
 #include "display/offscreen_display.h"
 #include "display/through_display_observer.h"
 #include "display/window_display.h"
 #include "engine/core/atomic_file.h"
-#include "engine/core/digest.h"
 #include "engine/core/version.h"
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
@@ -66,37 +66,6 @@ struct ScreenArgs {
   bool keep_subject_id = false;
   std::string subject_salt;
 };
-
-// The salt of subject hashes: the file given, else one per user
-// ($XDG_CONFIG_HOME or ~/.config)/catra/subject-salt, made from 32 random
-// bytes the first time. Sessions hashed with one salt group together; without
-// the salt a hash cannot be checked against a guessed name.
-Result<std::string> subject_salt(const std::string& file) {
-  std::string path = file;
-  if (path.empty()) {
-    const char* xdg = std::getenv("XDG_CONFIG_HOME");
-    const char* home = std::getenv("HOME");
-    if ((!xdg || !*xdg) && (!home || !*home)) {
-      return Error{"--subject: no --subject-salt file given and no HOME to keep one in"};
-    }
-    path = (xdg && *xdg ? std::string(xdg) : std::string(home) + "/.config") + "/catra/subject-salt";
-    if (!std::filesystem::exists(path)) {
-      std::error_code ec;
-      std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
-      if (ec) return Error{"--subject: cannot make the folder of the salt file " + path + ": " + ec.message()};
-      CATRA_TRY(write_file_atomically(path, to_hex(random_bytes(32)) + "\n"));
-      std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
-    }
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{"--subject-salt " + path + ": cannot be read"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string salt = text.str();
-  while (!salt.empty() && (salt.back() == '\n' || salt.back() == '\r')) salt.pop_back();
-  if (salt.size() < 16) return Error{"--subject-salt " + path + ": must hold at least 16 characters"};
-  return salt;
-}
 
 int bad_input(const std::string& message) {
   std::cerr << "catra screen: " << message << "\n";
@@ -286,8 +255,8 @@ int run_screen(const ScreenArgs& a) {
         r.subject = "id:" + a.subject;
       } else {
         auto salt = subject_salt(a.subject_salt);
-        if (!salt.ok()) return bad_input(salt.error().message);
-        r.subject = "hmac-sha256:" + hmac_sha256_hex(salt.value(), a.subject);
+        if (!salt.ok()) return bad_input("--subject: " + salt.error().message);
+        r.subject = hashed_subject(salt.value(), a.subject);
       }
     }
     auto created = SessionLog::create(log_path, r);

@@ -12,6 +12,7 @@
 #include "engine/core/atomic_file.h"
 #include "engine/maps/maps_json.h"
 #include "studies/charts.h"
+#include "studies/csv_table.h"
 #include "studies/statistics.h"
 
 namespace catra {
@@ -20,44 +21,6 @@ using json = nlohmann::ordered_json;
 using nlohmann::ordered_json;
 
 namespace {
-
-// A CSV table: a header, then rows of cells; numbers with up to 8
-// significant digits, so the same results give the same bytes everywhere.
-class Csv {
- public:
-  explicit Csv(std::vector<std::string> header) : columns_(header.size()) { add(header); }
-  static std::string num(double x) {
-    if (!std::isfinite(x)) return "";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.8g", x);
-    return buf;
-  }
-  static std::string num(const json& j) { return j.is_number() ? num(j.get<double>()) : ""; }
-  void add(const std::vector<std::string>& cells) {
-    CATRA_CHECK(cells.size() == columns_, "a CSV row has as many cells as the header");
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      if (k) out_ << ',';
-      const std::string& c = cells[k];
-      if (c.find_first_of(",\"\n") != std::string::npos) {
-        out_ << '"';
-        for (char ch : c) out_ << (ch == '"' ? "\"\"" : std::string(1, ch));
-        out_ << '"';
-      } else {
-        out_ << c;
-      }
-    }
-    out_ << '\n';
-  }
-  Status write(const std::string& path, std::vector<std::string>* written) const {
-    CATRA_TRY(write_file_atomically(path, out_.str()));
-    if (written) written->push_back(path);
-    return {};
-  }
-
- private:
-  std::size_t columns_;
-  std::ostringstream out_;
-};
 
 double get(const json& j, const char* key) {
   return (j.contains(key) && j[key].is_number()) ? j[key].get<double>() : std::nan("");
@@ -93,7 +56,7 @@ bool cannot_answer(const json& checkpoint) {
 const json& final_checkpoint(const json& r) { return r["checkpoints"].back(); }
 
 Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const std::string& dir, std::vector<std::string>* written) {
-  Csv csv({"study", "job", "member", "type", "age_years", "log_straylight", "prototype", "strategy", "repetition",
+  CsvTable csv({"study", "job", "member", "type", "age_years", "log_straylight", "prototype", "strategy", "repetition",
            "sweep_parameter", "sweep_value", "seed", "checkpoint", "budget", "responses", "minutes", "pupil_error_mm",
            "opacity_dice", "area_error_mm2", "centroid_error_mm", "attenuation_mae", "attenuation_mae_opaque",
            "attenuation_coverage90", "beta_mae_opaque", "log_sigma_mae_opaque", "contrast_mae_opaque",
@@ -105,21 +68,21 @@ Status write_sessions_csv(const StudySpec& spec, const StudyResults& res, const 
       const json& s = c["score"];
       std::string warnings;
       for (const json& w : c["warnings"]) warnings += (warnings.empty() ? "" : "; ") + w.get<std::string>();
-      csv.add({spec.name, std::to_string(r["job"].get<int>()), r["member"], r["type"], Csv::num(r["age_years"]),
-               Csv::num(r["log_straylight"]), r["prototype"], r["strategy"], std::to_string(r["repetition"].get<int>()),
-               r["sweep_parameter"].is_null() ? "" : r["sweep_parameter"].get<std::string>(), Csv::num(r["sweep_value"]),
-               std::to_string(r["seed"].get<std::uint64_t>()), c["kind"], Csv::num(c["budget"]),
-               std::to_string(c["responses"].get<int>()), Csv::num(c["minutes"]), Csv::num(s["pupil_error_mm"]),
-               Csv::num(s["opacity_dice"]), Csv::num(s["area_error_mm2"]), Csv::num(s.value("centroid_error_mm", json())),
-               Csv::num(s["attenuation_mae"]), Csv::num(s.value("attenuation_mae_opaque", json())),
-               Csv::num(s["attenuation_coverage90"]), Csv::num(s.value("beta_mae_opaque", json())),
-               Csv::num(s.value("log_sigma_mae_opaque", json())), Csv::num(s.value("contrast_mae_opaque", json())),
-               Csv::num(c["estimate"]["opacity_area_mm2"]), Csv::num(c["estimate"]["mean_attenuation_opaque"]),
-               c["estimate"]["cataract_present"].get<bool>() ? "1" : "0", Csv::num(r["truth"]["opacity_area_mm2"]),
+      csv.add({spec.name, std::to_string(r["job"].get<int>()), r["member"], r["type"], CsvTable::num(r["age_years"]),
+               CsvTable::num(r["log_straylight"]), r["prototype"], r["strategy"], std::to_string(r["repetition"].get<int>()),
+               r["sweep_parameter"].is_null() ? "" : r["sweep_parameter"].get<std::string>(), CsvTable::num(r["sweep_value"]),
+               std::to_string(r["seed"].get<std::uint64_t>()), c["kind"], CsvTable::num(c["budget"]),
+               std::to_string(c["responses"].get<int>()), CsvTable::num(c["minutes"]), CsvTable::num(s["pupil_error_mm"]),
+               CsvTable::num(s["opacity_dice"]), CsvTable::num(s["area_error_mm2"]), CsvTable::num(s.value("centroid_error_mm", json())),
+               CsvTable::num(s["attenuation_mae"]), CsvTable::num(s.value("attenuation_mae_opaque", json())),
+               CsvTable::num(s["attenuation_coverage90"]), CsvTable::num(s.value("beta_mae_opaque", json())),
+               CsvTable::num(s.value("log_sigma_mae_opaque", json())), CsvTable::num(s.value("contrast_mae_opaque", json())),
+               CsvTable::num(c["estimate"]["opacity_area_mm2"]), CsvTable::num(c["estimate"]["mean_attenuation_opaque"]),
+               c["estimate"]["cataract_present"].get<bool>() ? "1" : "0", CsvTable::num(r["truth"]["opacity_area_mm2"]),
                r["truth"]["cataract_present"].get<bool>() ? "1" : "0", cannot_answer(c) ? "1" : "0", warnings,
                c["estimate"].value("cataract_outcome", std::string()), r.value("stop_reason", std::string()),
-               Csv::num(s.value("attenuation_coverage90_opaque", json())), Csv::num(s.value("opacities_true", json())),
-               Csv::num(s.value("opacities_missed", json()))});
+               CsvTable::num(s.value("attenuation_coverage90_opaque", json())), CsvTable::num(s.value("opacities_true", json())),
+               CsvTable::num(s.value("opacities_missed", json()))});
     }
   }
   return csv.write(dir + "/sessions.csv", written);
@@ -163,7 +126,7 @@ double median_with_infinities(std::vector<double> v) {
 // final Dice and attenuation error) / (the other's answers).
 Status speed_accuracy_final(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                             std::vector<std::string>* written, ordered_json& summary) {
-  Csv csv({"prototype_strategy", "sessions", "with_cataract", "responses_median", "minutes_median", "dice_median",
+  CsvTable csv({"prototype_strategy", "sessions", "with_cataract", "responses_median", "minutes_median", "dice_median",
            "attenuation_mae_opaque_median", "attenuation_coverage90_mean", "attenuation_coverage90_opaque_mean",
            "opacities_true", "opacities_missed", "miss_rate", "false_clear", "false_clear_rate", "versus",
            "answers_ratio_median", "answers_ratio_unreached"});
@@ -211,10 +174,10 @@ Status speed_accuracy_final(const StudySpec& spec, const StudyResults& res, cons
                    {"false_clear", false_clear},
                    {"false_clear_rate", fc_rate}};
     auto row = [&](const std::string& versus, double ratio, int unreached) {
-      csv.add({label, std::to_string(mine.size()), std::to_string(with_cataract), Csv::num(med(resp)),
-               Csv::num(med(mins)), Csv::num(med(dice)), Csv::num(med(att)), Csv::num(mean(cov)),
-               Csv::num(mean(cov_op)), std::to_string(truth_n), std::to_string(missed), Csv::num(miss_rate),
-               std::to_string(false_clear), Csv::num(fc_rate), versus, Csv::num(ratio),
+      csv.add({label, std::to_string(mine.size()), std::to_string(with_cataract), CsvTable::num(med(resp)),
+               CsvTable::num(med(mins)), CsvTable::num(med(dice)), CsvTable::num(med(att)), CsvTable::num(mean(cov)),
+               CsvTable::num(mean(cov_op)), std::to_string(truth_n), std::to_string(missed), CsvTable::num(miss_rate),
+               std::to_string(false_clear), CsvTable::num(fc_rate), versus, CsvTable::num(ratio),
                unreached < 0 ? "" : std::to_string(unreached)});
     };
     ordered_json ratios = ordered_json::object();
@@ -263,7 +226,7 @@ Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std:
                                      "attenuation_mae_opaque_median", "attenuation_mae_opaque_q25",
                                      "attenuation_mae_opaque_q75", "attenuation_mae_median"};
   for (const std::string& m : other_metrics) header.push_back(m + "_median");
-  Csv csv(header);
+  CsvTable csv(header);
   struct Curves {
     Series dice_r, dice_m, att_r, att_m;
   };
@@ -298,11 +261,11 @@ Status speed_accuracy(const StudySpec& spec, const StudyResults& res, const std:
         }
         if (dice.empty()) continue;
         const Summary d = summarise(dice), a = summarise(att), aa = summarise(att_all), rr = summarise(resp), mm = summarise(mins);
-        std::vector<std::string> row = {label, kind, Csv::num(b), std::to_string(d.n), Csv::num(rr.mean), Csv::num(mm.mean),
-                                        Csv::num(d.median), Csv::num(d.q25), Csv::num(d.q75),
-                                        a.n ? Csv::num(a.median) : "", a.n ? Csv::num(a.q25) : "",
-                                        a.n ? Csv::num(a.q75) : "", Csv::num(aa.median)};
-        for (const auto& v : others) row.push_back(v.empty() ? "" : Csv::num(summarise(v).median));
+        std::vector<std::string> row = {label, kind, CsvTable::num(b), std::to_string(d.n), CsvTable::num(rr.mean), CsvTable::num(mm.mean),
+                                        CsvTable::num(d.median), CsvTable::num(d.q25), CsvTable::num(d.q75),
+                                        a.n ? CsvTable::num(a.median) : "", a.n ? CsvTable::num(a.q25) : "",
+                                        a.n ? CsvTable::num(a.q75) : "", CsvTable::num(aa.median)};
+        for (const auto& v : others) row.push_back(v.empty() ? "" : CsvTable::num(summarise(v).median));
         csv.add(row);
         Series& sd = std::string(kind) == "responses" ? cv.dice_r : cv.dice_m;
         Series& sa = std::string(kind) == "responses" ? cv.att_r : cv.att_m;
@@ -363,7 +326,7 @@ double measure_of(const json& estimate, const std::string& name) {
 // counts (single_session_subjects) rather than vanishing. Bland-Altman takes
 // the first two sessions of each subject with two.
 Status repeatability_table(const std::string& arm_label_text,
-                           const std::map<std::string, std::vector<json>>& by_subject, Csv& csv,
+                           const std::map<std::string, std::vector<json>>& by_subject, CsvTable& csv,
                            ordered_json& out, Chart* bland_altman_chart) {
   for (const Measure& m : kMeasures) {
     std::vector<std::vector<double>> values;
@@ -395,8 +358,8 @@ Status repeatability_table(const std::string& arm_label_text,
     }
     const BlandAltman ba = bland_altman(a, b);
     csv.add({arm_label_text, m.name, m.unit, std::to_string(rep.subjects), std::to_string(rep.sessions),
-             std::to_string(rep.single_session_subjects), Csv::num(rep.repeats_k0), Csv::num(rep.within_subject_sd), Csv::num(rep.coefficient_of_repeatability), Csv::num(rep.icc),
-             Csv::num(ba.mean_difference), Csv::num(ba.lower_limit), Csv::num(ba.upper_limit)});
+             std::to_string(rep.single_session_subjects), CsvTable::num(rep.repeats_k0), CsvTable::num(rep.within_subject_sd), CsvTable::num(rep.coefficient_of_repeatability), CsvTable::num(rep.icc),
+             CsvTable::num(ba.mean_difference), CsvTable::num(ba.lower_limit), CsvTable::num(ba.upper_limit)});
     out.push_back(ordered_json{{"arm", arm_label_text}, {"measure", m.name}, {"unit", m.unit}, {"subjects", rep.subjects},
                                {"sessions", rep.sessions}, {"single_session_subjects", rep.single_session_subjects},
                                {"repeats", rep.repeats_k0}, {"undefined_sessions", undefined}, {"within_subject_sd", rep.within_subject_sd},
@@ -428,15 +391,15 @@ Status repeatability_table(const std::string& arm_label_text,
   return {};
 }
 
-Csv repeatability_csv() {
-  return Csv({"prototype_strategy", "measure", "unit", "subjects", "sessions", "single_session_subjects", "repeats", "within_subject_sd",
+CsvTable repeatability_csv() {
+  return CsvTable({"prototype_strategy", "measure", "unit", "subjects", "sessions", "single_session_subjects", "repeats", "within_subject_sd",
               "coefficient_of_repeatability", "icc", "bland_altman_mean_difference", "bland_altman_lower_limit",
               "bland_altman_upper_limit"});
 }
 
 Status repeatability_analysis(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                               std::vector<std::string>* written, ordered_json& summary) {
-  Csv csv = repeatability_csv();
+  CsvTable csv = repeatability_csv();
   ordered_json out = ordered_json::array();
   Chart ba;
   ba.title = "Bland-Altman: opacity area, two sessions of the same person - " + spec.name;
@@ -462,7 +425,7 @@ Status repeatability_analysis(const StudySpec& spec, const StudyResults& res, co
 
 Status screening(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                  std::vector<std::string>* written, ordered_json& summary) {
-  Csv csv({"prototype_strategy", "budget_kind", "budget", "mean_minutes", "positives", "negatives", "sensitivity",
+  CsvTable csv({"prototype_strategy", "budget_kind", "budget", "mean_minutes", "positives", "negatives", "sensitivity",
            "specificity", "auc"});
   ordered_json out = ordered_json::array();
   Chart sens_chart, roc_chart;
@@ -510,8 +473,8 @@ Status screening(const StudySpec& spec, const StudyResults& res, const std::stri
       const std::vector<RocPoint> curve = both ? roc_curve(scores, truth) : std::vector<RocPoint>{};
       const double auc = both ? roc_auc(curve) : std::nan("");
       const double mm = summarise(minutes).mean;
-      csv.add({label, kind, Csv::num(b), Csv::num(mm), std::to_string(tp + fn), std::to_string(tn + fp), Csv::num(se),
-               Csv::num(sp), Csv::num(auc)});
+      csv.add({label, kind, CsvTable::num(b), CsvTable::num(mm), std::to_string(tp + fn), std::to_string(tn + fp), CsvTable::num(se),
+               CsvTable::num(sp), CsvTable::num(auc)});
       if (kind != "final" && std::isfinite(se) && std::isfinite(sp)) {
         sens.x.push_back(mm); sens.y.push_back(se);
         spec_s.x.push_back(mm); spec_s.y.push_back(sp);
@@ -550,7 +513,7 @@ Status screening(const StudySpec& spec, const StudyResults& res, const std::stri
 Status stability(const StudySpec& spec, const StudyResults& res, const std::string& dir,
                  std::vector<std::string>* written, ordered_json& summary) {
   const StabilitySweep& sw = *spec.sweep;
-  Csv csv({"prototype_strategy", "parameter", "value", "sessions", "dice_median", "dice_q25", "dice_q75",
+  CsvTable csv({"prototype_strategy", "parameter", "value", "sessions", "dice_median", "dice_q25", "dice_q75",
            "attenuation_mae_opaque_median", "cannot_answer_rate", "cannot_answer_sessions", "mean_minutes"});
   ordered_json out = ordered_json::array();
   Chart dice_chart, fail_chart;
@@ -581,9 +544,9 @@ Status stability(const StudySpec& spec, const StudyResults& res, const std::stri
       if (d.empty()) continue;
       const Summary sd = summarise(d), sa = summarise(a);
       const double rate = static_cast<double>(cannot) / d.size();
-      csv.add({label, sw.parameter, Csv::num(v), std::to_string(sd.n), Csv::num(sd.median), Csv::num(sd.q25),
-               Csv::num(sd.q75), sa.n ? Csv::num(sa.median) : "", Csv::num(rate), std::to_string(cannot),
-               Csv::num(summarise(mins).mean)});
+      csv.add({label, sw.parameter, CsvTable::num(v), std::to_string(sd.n), CsvTable::num(sd.median), CsvTable::num(sd.q25),
+               CsvTable::num(sd.q75), sa.n ? CsvTable::num(sa.median) : "", CsvTable::num(rate), std::to_string(cannot),
+               CsvTable::num(summarise(mins).mean)});
       dice.x.push_back(v); dice.y.push_back(sd.median); dice.y_low.push_back(sd.q25); dice.y_high.push_back(sd.q75);
       fail.x.push_back(v); fail.y.push_back(rate);
       out.push_back(ordered_json{{"arm", label}, {"value", v}, {"dice_median", sd.median},
@@ -659,9 +622,9 @@ Status paper_replication(const StudySpec& spec, const StudyResults& res, const s
   }
   const Summary a = summarise(att_err), c = summarise(contrast_diff), b = summarise(beta_diff);
   const Summary se = summarise(scratch_est), st = summarise(scratch_true), sn = summarise(scratch_nominal);
-  Csv csv({"figure", "paper", "simulated", "n_simulated", "note"});
+  CsvTable csv({"figure", "paper", "simulated", "n_simulated", "note"});
   auto ms = [](const Summary& s, double scale = 1.0) {
-    return s.n ? Csv::num(s.mean * scale) + " +- " + Csv::num(s.sd * scale) : std::string("-");
+    return s.n ? CsvTable::num(s.mean * scale) + " +- " + CsvTable::num(s.sd * scale) : std::string("-");
   };
   csv.add({"attenuation accuracy (estimated - true, %)", "1.03 +- 4.20 over 289 spots in 7 rounds", ms(a),
            std::to_string(a.n) + " spots in " + std::to_string(rounds) + " sessions",
@@ -673,7 +636,7 @@ Status paper_replication(const StudySpec& spec, const StudyResults& res, const s
   csv.add({"healthy eyes with a false positive", "0 of 14", std::to_string(healthy_fp) + " of " + std::to_string(healthy),
            std::to_string(healthy), "sessions on eyes without a true opacity"});
   csv.add({"contact-lens scratch width (mm)", "0.5 estimated at 0.57",
-           sn.n ? Csv::num(sn.mean) + " estimated at " + Csv::num(se.mean) + " (truth map: " + Csv::num(st.mean) + ")" : "-",
+           sn.n ? CsvTable::num(sn.mean) + " estimated at " + CsvTable::num(se.mean) + " (truth map: " + CsvTable::num(st.mean) + ")" : "-",
            std::to_string(se.n), "width = opacity area / scratch length"});
   CATRA_TRY(csv.write(dir + "/paper_replication.csv", written));
   auto js = [](const Summary& s) {
@@ -719,7 +682,7 @@ Status write_session_repeatability(const std::vector<std::string>& session_dirs,
     arms_map[maps.prototype + " / " + maps.strategy][maps.subject.empty() ? maps.eye : maps.subject].push_back(
         estimate_summary(maps));
   }
-  Csv csv = repeatability_csv();
+  CsvTable csv = repeatability_csv();
   ordered_json out = ordered_json::array();
   for (const auto& [arm, by_subject] : arms_map) CATRA_TRY(repeatability_table(arm, by_subject, csv, out, nullptr));
   std::error_code ec;

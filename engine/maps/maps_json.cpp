@@ -217,6 +217,10 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
     out.catch_fn_failed = r.value("catch_fn_failed", 0);
     m.reliability = out;
   }
+  if (j.contains("planner_ms") && j["planner_ms"].is_object()) {
+    const json& t = j["planner_ms"];
+    m.planner_ms = PlannerTiming{t.value("mean", 0.0), t.value("p95", 0.0), t.value("max", 0.0)};
+  }
   return m;
 } catch (const json::exception& e) {
   // A value of the wrong type somewhere the checks above do not look.

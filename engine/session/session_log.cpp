@@ -149,11 +149,24 @@ Result<std::unique_ptr<SessionLog>> SessionLog::open(const std::string& path) {
   // A short write-ahead log (64 pages, 256 KB, not SQLite's 4 MB): a nearly full
   // disk still takes a session, and the log file holds the answers sooner.
   CATRA_TRY(log->exec("PRAGMA wal_autocheckpoint = 64;"));
-  CATRA_TRY(log->read_record());
+  CATRA_TRY(log->read_record(/*migrate=*/true));
   return log;
 }
 
-Status SessionLog::read_record() {
+Result<std::unique_ptr<SessionLog>> SessionLog::open_read_only(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) return Error{path + ": no session log here"};
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    Error e{path + ": cannot open the session log: " + sqlite3_errmsg(db)};
+    sqlite3_close(db);
+    return e;
+  }
+  std::unique_ptr<SessionLog> log(new SessionLog(db, path));
+  CATRA_TRY(log->read_record(/*migrate=*/false));
+  return log;
+}
+
+Status SessionLog::read_record(bool migrate) {
   {
     Statement m(db_, "SELECT value FROM meta WHERE key = 'schema_version';");
     if (!m.ok() || sqlite3_step(m.get()) != SQLITE_ROW) return Error{path_ + ": not a catra session log (no schema version)"};
@@ -165,9 +178,15 @@ Status SessionLog::read_record() {
       return Error{path_ + ": session log schema version " + v + " was written by a newer catra (this one reads 1 to " +
                    std::to_string(kSessionLogSchemaVersion) + ")"};
     }
-    if (version < kSessionLogSchemaVersion) CATRA_TRY(migrate_from(version));
+    if (version < kSessionLogSchemaVersion && migrate) CATRA_TRY(migrate_from(version));
+    if (!migrate) record_.schema_version = version;
   }
-  Statement s(db_, "SELECT options_json, seed, prototype_name, prototype_toml, eye_label, eye_toml, eye_base_dir, observer, software_version, subject FROM session WHERE id = 1;");
+  // Unmigrated, a version-1 log has no subject column.
+  const char* subject_column = record_.schema_version >= 2 ? "subject" : "''";
+  const std::string sql = std::string("SELECT options_json, seed, prototype_name, prototype_toml, eye_label, eye_toml, "
+                                      "eye_base_dir, observer, software_version, ") +
+                          subject_column + " FROM session WHERE id = 1;";
+  Statement s(db_, sql.c_str());
   if (!s.ok() || sqlite3_step(s.get()) != SQLITE_ROW) return Error{path_ + ": session log has no session record"};
   record_.options_json = s.text(0);
   record_.seed = static_cast<std::uint64_t>(sqlite3_column_int64(s.get(), 1));

@@ -53,8 +53,12 @@ class SessionLog {
 
   // Creates a new log; fails if the file exists.
   static Result<std::unique_ptr<SessionLog>> create(const std::string& path, const SessionRecord& record);
-  // Opens an existing log for resuming; checks its schema version.
+  // Opens an existing log for resuming; checks its schema version and
+  // migrates an older log to this one.
   static Result<std::unique_ptr<SessionLog>> open(const std::string& path);
+  // Opens an existing log to read (`catra export`): nothing is written, an
+  // older schema is read as it is (a version-1 log has no subject: "").
+  static Result<std::unique_ptr<SessionLog>> open_read_only(const std::string& path);
 
   const SessionRecord& record() const { return record_; }
   Result<std::vector<LoggedTrial>> trials() const;
@@ -69,7 +73,7 @@ class SessionLog {
   SessionLog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
   Status exec(const std::string& sql);
   Error sql_error(const std::string& what) const;
-  Status read_record();
+  Status read_record(bool migrate);
   Status migrate_from(int version);
 
   sqlite3* db_;

@@ -95,6 +95,28 @@ TEST(SessionLog, ALogOfANewerSchemaIsRefusedUntouched) {
   EXPECT_EQ(query(db, "SELECT value FROM meta WHERE key = 'schema_version'"), "99");
 }
 
+// `catra export` reads a log without changing it: an old schema is read as
+// it is (no migration, no subject), every answer there, the file untouched.
+TEST(SessionLog, ReadOnlyOpenReadsAnOldLogWithoutMigratingIt) {
+  const std::string dir = test::temp_dir("session-log-read-only");
+  const std::string db = dir + "/session.sqlite";
+  fs::copy_file(std::string(CATRA_TEST_DATA) + "/logs/schema-1-phone-paper.sqlite", db);
+  const std::string before = test::read_text(db);
+  {
+    auto log = SessionLog::open_read_only(db);
+    ASSERT_TRUE(log.ok()) << log.error().message;
+    EXPECT_EQ(log.value()->record().schema_version, 1);
+    EXPECT_EQ(log.value()->record().subject, "");
+    EXPECT_EQ(log.value()->record().prototype_name, "phone");
+    auto trials = log.value()->trials();
+    ASSERT_TRUE(trials.ok());
+    EXPECT_EQ(static_cast<int>(trials.value().size()), std::stoi(query(db, "SELECT COUNT(*) FROM trials")));
+    EXPECT_FALSE(log.value()->append(trials.value().back().trial, 0.0).ok());  // read-only
+  }
+  EXPECT_EQ(test::read_text(db), before);
+  EXPECT_EQ(query(db, "SELECT value FROM meta WHERE key = 'schema_version'"), "1");
+}
+
 // Issue 12: who was measured is kept as a salted hash unless asked; the same
 // subject with the same salt hashes the same, so repeatability can group it.
 TEST(SessionLog, SubjectsAreKeptAsSaltedHashesUnlessAsked) {

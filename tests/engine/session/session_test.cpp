@@ -108,8 +108,12 @@ pid_t spawn_catra(const std::vector<std::string>& args) {
 
 TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   const std::string dir = test::temp_dir("session-resume");
-  const std::string eye = test::eye_path("e7-spots-tired");  // drift, fatigue, realignments
-  auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 21 --out " + dir + "/full");
+  // Drift, fatigue and realignments: its session would run to ~4000 answers;
+  // all 18 of its realignments (pupil trials) fall in the first 600, which the
+  // limit keeps (the limit is part of the logged options, so the resumed runs
+  // stop there too). scripts/crash_matrix.py kills every strategy and prototype.
+  const std::string eye = test::eye_path("e7-spots-tired");
+  auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 21 --max-responses 600 --out " + dir + "/full");
   ASSERT_EQ(full.exit_code, 0) << full.err;
   const json expected = deterministic_part(dir + "/full/maps.json");
   const int total = expected["responses"]["total"].get<int>();
@@ -117,7 +121,8 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
 
   // Kill a paced run twice at different points, resuming in between.
   const std::string killed = dir + "/killed";
-  pid_t pid = spawn_catra({"screen", "--quiet", "--eye", eye, "--seed", "21", "--out", killed, "--pace-ms", "2"});
+  pid_t pid = spawn_catra(
+      {"screen", "--quiet", "--eye", eye, "--seed", "21", "--max-responses", "600", "--out", killed, "--pace-ms", "2"});
   // Kill it once it has logged some answers (however loaded the machine is).
   for (int waited = 0; waited < 400; ++waited) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -149,6 +154,7 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   EXPECT_NE(resumed.out.find("resumed after"), std::string::npos);
   EXPECT_EQ(deterministic_part(killed + "/maps.json"), expected);
   EXPECT_EQ(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), total);
+  EXPECT_GT(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials WHERE task = 'pupil'"), 0);
 }
 
 // Issue 12: one writer per session folder. While a session runs, a second

@@ -1,0 +1,227 @@
+// `catra export` (issue 12, docs/export.md): what a study may share. Tidy
+// tables whose rows are the sessions' answers and cells, a manifest that
+// checks, no path or identifier kept as given, and no partial output.
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/session/folder_lock.h"
+#include "tests/test_support.h"
+
+namespace catra {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// A CSV file as rows of cells (RFC 4180 quoting); fails the test on a row
+// whose width differs from the header's.
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  const std::string text = test::read_text(path);
+  std::vector<std::vector<std::string>> rows(1);
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (quoted) {
+      if (c == '"' && k + 1 < text.size() && text[k + 1] == '"') { cell += '"'; ++k; }
+      else if (c == '"') quoted = false;
+      else cell += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(cell);
+      cell.clear();
+    } else if (c == '\n') {
+      rows.back().push_back(cell);
+      cell.clear();
+      rows.emplace_back();
+    } else {
+      cell += c;
+    }
+  }
+  EXPECT_TRUE(rows.back().empty()) << path << " does not end with a line break";
+  rows.pop_back();
+  for (const auto& r : rows) EXPECT_EQ(r.size(), rows.front().size()) << path;
+  return rows;
+}
+
+std::size_t column(const std::vector<std::vector<std::string>>& rows, const std::string& name) {
+  const auto& h = rows.front();
+  const auto it = std::find(h.begin(), h.end(), name);
+  EXPECT_NE(it, h.end()) << name;
+  return static_cast<std::size_t>(it - h.begin());
+}
+
+// Every file under `dir`, concatenated.
+std::string all_text(const std::string& dir) {
+  std::string s;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) s += test::read_text(e.path().string());
+  }
+  return s;
+}
+
+class Export : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(test::temp_dir("export"));
+    const std::string salt = test::write_text(*dir_ + "/salt", "the-site-salt-of-enough-length\n");
+    salt_ = new std::string(salt);
+    // A folder name that identifies the person, an eye given by path, one
+    // subject kept as given and one hashed.
+    run("alice-smith-2026", "--strategy bayes --prototype phone --subject P-017 --keep-subject-id");
+    run("bob-jones", "--strategy quest --prototype dual_lcd --max-responses 150 --subject P-018 --subject-salt " +
+                         test::shell_quote(salt));
+  }
+  static void run(const std::string& name, const std::string& extra) {
+    auto r = test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) + " --seed 5 --out " +
+                             test::shell_quote(*dir_ + "/" + name) + " " + extra);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static std::string session(const std::string& name) { return test::shell_quote(*dir_ + "/" + name); }
+  static std::string* dir_;
+  static std::string* salt_;
+};
+std::string* Export::dir_ = nullptr;
+std::string* Export::salt_ = nullptr;
+
+TEST_F(Export, TablesHoldEveryAnswerAndCellAndNothingIdentifying) {
+  const std::string out = *dir_ + "/shared";
+  auto r = test::run_catra("export " + session("alice-smith-2026") + " " + session("bob-jones") + " --subject-salt " +
+                           test::shell_quote(*salt_) + " --out " + test::shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 sessions"), std::string::npos) << r.out;
+
+  const auto sessions = read_csv(out + "/sessions.csv");
+  ASSERT_EQ(sessions.size(), 3u);
+  const json a = json::parse(test::read_text(*dir_ + "/alice-smith-2026/maps.json"));
+  const json b = json::parse(test::read_text(*dir_ + "/bob-jones/maps.json"));
+  EXPECT_EQ(sessions[1][column(sessions, "session")], "s001");
+  EXPECT_EQ(sessions[2][column(sessions, "strategy")], "quest");
+  EXPECT_EQ(sessions[1][column(sessions, "responses")], std::to_string(a["responses"]["total"].get<int>()));
+  EXPECT_EQ(sessions[2][column(sessions, "responses")], "150");
+
+  // One trial row per logged answer, in order; the tasks as logged.
+  const auto trials = read_csv(out + "/trials.csv");
+  const int total = a["responses"]["total"].get<int>() + b["responses"]["total"].get<int>();
+  ASSERT_EQ(static_cast<int>(trials.size()) - 1, total);
+  std::map<std::string, int> by_task;
+  for (std::size_t k = 1; k < trials.size(); ++k) {
+    if (trials[k][column(trials, "session")] == "s001") ++by_task[trials[k][column(trials, "task")]];
+  }
+  for (const char* task : {"pupil", "scan", "brightness"}) {
+    EXPECT_EQ(by_task[task], a["responses"][task].get<int>()) << task;
+  }
+  EXPECT_EQ(trials[1][column(trials, "idx")], "0");
+  EXPECT_EQ(trials[1][column(trials, "task")], "pupil");
+  EXPECT_NE(trials[1][column(trials, "ring_radius_mm")], "");
+  EXPECT_EQ(trials[1][column(trials, "cell_i")], "");  // a ring, not a dot
+
+  // One opacity row per cell and one per measured map; the means are maps.json's.
+  const auto cells = read_csv(out + "/cells.csv");
+  int opacity_rows = 0, attenuation_rows = 0;
+  for (std::size_t k = 1; k < cells.size(); ++k) {
+    if (cells[k][0] != "s001") continue;
+    opacity_rows += cells[k][column(cells, "map")] == "opacity";
+    attenuation_rows += cells[k][column(cells, "map")] == "attenuation";
+  }
+  EXPECT_EQ(opacity_rows, static_cast<int>(a["cells"].size()));
+  EXPECT_EQ(attenuation_rows, static_cast<int>(a["cells"].size()));
+  EXPECT_NEAR(std::stod(cells[1][column(cells, "p_opaque")]), a["cells"][0]["p_opaque"].get<double>(), 1e-7);
+
+  // The kept identifier is hashed with the salt, exactly as `screen` hashes
+  // it: a subject exported from two sites with one salt groups together.
+  const auto rehashed = json::parse(test::read_text(out + "/sessions/s001/maps.json"));
+  auto c = test::run_catra("screen --quiet --strategy paper --max-responses 3 --subject P-017 --subject-salt " +
+                           test::shell_quote(*salt_) + " --out " + test::shell_quote(*dir_ + "/check"));
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(rehashed["subject"], json::parse(test::read_text(*dir_ + "/check/maps.json"))["subject"]);
+  EXPECT_EQ(sessions[1][column(sessions, "subject")], rehashed["subject"].get<std::string>());
+  EXPECT_EQ(sessions[2][column(sessions, "subject")], b["subject"].get<std::string>());
+
+  // Nothing identifying: no folder name, no path, no identifier as given.
+  const std::string everything = all_text(out);
+  for (const std::string& needle : {std::string("alice"), std::string("bob-jones"), std::string("P-017"),
+                                    std::string("P-018"), *dir_, test::eye_path("e2-nuclear"),
+                                    fs::path(test::eye_path("e2-nuclear")).parent_path().string()}) {
+    EXPECT_EQ(everything.find(needle), std::string::npos) << needle;
+  }
+  EXPECT_FALSE(fs::exists(out + "/sessions/s001/session.sqlite"));
+
+  // The manifest checks, as sha256sum reads it.
+  auto check = std::system(("cd " + test::shell_quote(out) + " && sha256sum --quiet -c MANIFEST.sha256").c_str());
+  EXPECT_EQ(check, 0);
+}
+
+TEST_F(Export, KeepSubjectIdKeepsItAndNothingElseChanges) {
+  const std::string out = *dir_ + "/kept";
+  auto r = test::run_catra("export --quiet --keep-subject-id " + session("alice-smith-2026") + " --out " +
+                           test::shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  const auto maps = json::parse(test::read_text(out + "/sessions/s001/maps.json"));
+  EXPECT_EQ(maps["subject"], "id:P-017");
+  // Read back and written again, the maps are those of the session, key for key.
+  const json original = json::parse(test::read_text(*dir_ + "/alice-smith-2026/maps.json"));
+  for (const auto& [key, value] : original.items()) EXPECT_EQ(maps[key], value) << key;
+  EXPECT_EQ(maps.size(), original.size());
+}
+
+TEST_F(Export, RefusesWhatItCannotExportAndWritesNothing) {
+  auto fails = [](const std::string& args, const std::string& needle) {
+    auto r = test::run_catra("export " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  };
+  const std::string out = *dir_ + "/refused";
+  // A folder that is not a session, and an unfinished session (killed
+  // before its maps), after a good one: no output at all.
+  fs::create_directories(*dir_ + "/empty");
+  fails(session("bob-jones") + " " + session("empty") + " --out " + test::shell_quote(out), "no session.sqlite");
+  auto partial = test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) +
+                                 " --max-responses 20 --out " + session("unfinished"));
+  ASSERT_EQ(partial.exit_code, 0) << partial.err;
+  fs::remove(*dir_ + "/unfinished/maps.json");
+  fails(session("bob-jones") + " " + session("unfinished") + " --out " + test::shell_quote(out), "has not finished");
+  fails(session("nowhere") + " --out " + test::shell_quote(out), "nowhere");
+  fails(session("bob-jones") + " --out " + session("bob-jones"), "is the session folder");
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(*dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+  }
+  // An existing output is replaced only with --force.
+  ASSERT_EQ(test::run_catra("export --quiet " + session("bob-jones") + " --out " + test::shell_quote(out)).exit_code, 0);
+  fails(session("bob-jones") + " --out " + test::shell_quote(out), "--force");
+  auto forced = test::run_catra("export --quiet --force " + session("alice-smith-2026") + " --out " + test::shell_quote(out));
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(read_csv(out + "/sessions.csv").size(), 2u);
+  // A session whose maps.json is of another session is refused.
+  fs::copy_file(*dir_ + "/alice-smith-2026/maps.json", *dir_ + "/unfinished/maps.json");
+  fails(session("unfinished") + " --out " + test::shell_quote(*dir_ + "/mixed"), "not of one session");
+}
+
+TEST_F(Export, ASessionBeingWrittenIsNotRead) {
+  // A session in use is refused by name: this process holds its lock, as a
+  // running `catra screen` would (engine/session/folder_lock.h).
+  const std::string held = *dir_ + "/bob-jones";
+  {
+    auto lock = FolderLock::acquire(held, "session");
+    ASSERT_TRUE(lock.ok()) << lock.error().message;
+    auto r = test::run_catra("export " + test::shell_quote(held) + " --out " + test::shell_quote(*dir_ + "/locked"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("in use by process " + std::to_string(::getpid())), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(*dir_ + "/locked"));
+  }
+  EXPECT_EQ(test::run_catra("export --quiet " + test::shell_quote(held) + " --out " + test::shell_quote(*dir_ + "/locked")).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace catra
