@@ -32,7 +32,15 @@ Result<FolderLock> FolderLock::acquire(const std::string& dir, const std::string
   // the lock and keep it after catra ends.
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {
-    return Error{dir + ": cannot take the " + what + " folder's lock " + path + ": " + std::strerror(errno)};
+    const int err = errno;
+    if (err == EACCES || err == EROFS || err == EPERM) {
+      // A read-only folder (permissions, a read-only mount): nothing was
+      // written; the folder as it is can be copied and continued elsewhere.
+      return Error{dir + ": the folder cannot be written (" + std::strerror(err) + "; catra needs its lock file " +
+                   kFileName + " there): the " + what + " is untouched; make the folder writable, or copy it to one " +
+                   "that is, and run again"};
+    }
+    return Error{dir + ": cannot take the " + what + " folder's lock " + path + ": " + std::strerror(err)};
   }
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

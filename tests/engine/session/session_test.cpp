@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -193,6 +194,59 @@ TEST(Session, ASecondProcessCannotWriteARunningSession) {
   auto resumed = test::run_catra("screen --quiet --resume " + out);
   EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials"), 200);
+}
+
+// Issue 12: a read-only folder (a write-protected stick, an archive, another
+// user's folder). Resuming there is refused before anything is read or
+// written, with what to do; the log is byte for byte as it was, and the
+// session resumes once the folder is writable. Permission bits do not stop
+// root (CI runs as root), so the refused run is that of user nobody
+// (setpriv), from a copy of catra that nobody can reach.
+TEST(Session, AReadOnlyFolderIsRefusedUntouchedAndResumesOnceWritable) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::temp_dir("session-read-only");
+  const std::string out = dir + "/s";
+  const pid_t pid = spawn_catra({"screen", "--quiet", "--eye", test::eye_path("e2-nuclear"), "--strategy", "paper",
+                                 "--max-responses", "120", "--out", out, "--pace-ms", "20"});
+  for (int waited = 0; waited < 400; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(out + "/session.sqlite") && count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials") >= 10) break;
+  }
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const int logged = count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials");
+  ASSERT_GE(logged, 10);
+
+  std::map<std::string, std::string> before;
+  for (const auto& e : fs::directory_iterator(out)) before[e.path().filename().string()] = test::read_text(e.path().string());
+  auto set_writable = [&](bool writable) {
+    using fs::perms;
+    const perms file = writable ? perms::owner_read | perms::owner_write | perms::group_read | perms::others_read
+                                : perms::owner_read | perms::group_read | perms::others_read;
+    for (const auto& e : fs::directory_iterator(out)) fs::permissions(e.path(), file);
+    fs::permissions(out, file | perms::owner_exec | perms::group_exec | perms::others_exec);
+  };
+  set_writable(false);
+  const std::string catra = dir + "/catra";
+  fs::copy_file(CATRA_BINARY, catra);
+  const std::string as_user = ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  const std::string err = dir + "/resume.err";
+  const int rc = std::system((as_user + test::shell_quote(catra) + " screen --resume " + test::shell_quote(out) +
+                              " >/dev/null 2>" + test::shell_quote(err)).c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const std::string message = test::read_text(err);
+  EXPECT_NE(message.find("the folder cannot be written"), std::string::npos) << message;
+  EXPECT_NE(message.find("the session is untouched"), std::string::npos) << message;
+  std::map<std::string, std::string> after;
+  for (const auto& e : fs::directory_iterator(out)) after[e.path().filename().string()] = test::read_text(e.path().string());
+  EXPECT_EQ(after, before);
+
+  set_writable(true);
+  auto resumed = test::run_catra("screen --quiet --resume " + out);
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(count_rows(out + "/session.sqlite", "SELECT COUNT(*) FROM trials"), 120);
 }
 
 // Issue 12: a full disk mid-session. The file-size limit (ulimit -f, with
