@@ -188,7 +188,7 @@ int run_screen(const ScreenArgs& a) {
     options.seed = a.seed;
     if (!a.maps.empty()) {
       auto maps = parse_map_kinds(a.maps);
-      if (!maps.ok()) return bad_input(maps.error().message);
+      if (!maps.ok()) return bad_input("--maps: " + maps.error().message);
       options.maps = maps.value();
     } else {
       options.maps = measurable_maps(proto);
@@ -204,7 +204,7 @@ int run_screen(const ScreenArgs& a) {
     if (!inference.ok()) return bad_input("--bayes-inference: " + inference.error().message);
     options.bayes.inference = inference.value();
     if (!a.targets.empty()) {
-      if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return bad_input(s.error().message);
+      if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return bad_input("--targets: " + s.error().message);
     }
     options.scan_points = a.scan_points;
     options.scan_dwell_s = a.scan_dwell_s;

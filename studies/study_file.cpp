@@ -220,16 +220,27 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     auto catches = se.integer("catch_every");
     CATRA_TRY(catches);
     s.session.bayes.catch_every = static_cast<int>(catches.value().value_or(0));
-    if (Status st = s.session.bayes.validate(); !st.ok()) return se.error("catch_every", st.error().message);
     auto targets = se.string("targets");
     CATRA_TRY(targets);
     if (targets.value()) {
       if (Status st = parse_targets(*targets.value(), s.session.bayes); !st.ok()) {
         return se.error("targets", st.error().message);
       }
-      if (Status st = s.session.bayes.validate(); !st.ok()) return se.error("targets", st.error().message);
     }
     CATRA_TRY(se.finish());
+  }
+  // The session options against every prototype of the study, now rather
+  // than in the middle of its run, named as the file names them (issue 12:
+  // a bad value here once stopped the run with an internal error).
+  const std::string file = t.file();
+  const OptionNamer study_key = [&file](const std::string& field) { return file + ": key `session." + field + "`"; };
+  for (const std::string& p : s.prototypes) {
+    const Prototype proto = load_prototype(p).value();
+    SessionOptions o = s.session;
+    if (o.maps.empty()) o.maps = measurable_maps(proto);
+    if (Status st = o.validate(proto, study_key); !st.ok()) {
+      return Error{st.error().message + (s.prototypes.size() > 1 ? " (prototype " + proto.name + ")" : "")};
+    }
   }
   CATRA_TRY(t.finish());
   return s;

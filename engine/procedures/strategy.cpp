@@ -1,5 +1,6 @@
 #include "engine/procedures/strategy.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "engine/core/config_table.h"
@@ -29,9 +30,9 @@ Result<std::set<MapKind>> parse_map_kinds(const std::string& list) {
     else if (item == "attenuation") out.insert(MapKind::kAttenuation);
     else if (item == "psf") out.insert(MapKind::kPsf);
     else if (item == "contrast") out.insert(MapKind::kContrast);
-    else return Error{"--maps: unknown map \"" + item + "\" (known: opacity, attenuation, psf, contrast)"};
+    else return Error{"unknown map \"" + item + "\" (known: opacity, attenuation, psf, contrast)"};
   }
-  if (out.empty()) return Error{"--maps: give at least one of opacity, attenuation, psf, contrast"};
+  if (out.empty()) return Error{"give at least one of opacity, attenuation, psf, contrast"};
   return out;
 }
 
@@ -42,21 +43,33 @@ std::set<MapKind> measurable_maps(const Prototype& p) {
   return out;
 }
 
-Status SessionOptions::validate(const Prototype& p) const {
+std::string command_line_flag(const std::string& field) {
+  // The flags whose names are not the field's with dashes.
+  if (field == "scan_dwell_s") return "--scan-dwell";
+  if (field == "opacity_criterion") return "--opacity-criterion";
+  std::string flag = "--" + field;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+Status SessionOptions::validate(const Prototype& p, const OptionNamer& name) const {
   for (MapKind m : maps) {
-    if (m == MapKind::kPsf) CATRA_TRY(require_task(p, Task::kPsf));
-    if (m == MapKind::kContrast) CATRA_TRY(require_task(p, Task::kContrast));
+    for (Task t : {Task::kPsf, Task::kContrast}) {
+      if (m == (t == Task::kPsf ? MapKind::kPsf : MapKind::kContrast)) {
+        if (Status s = require_task(p, t); !s.ok()) return Error{name("maps") + ": " + s.error().message};
+      }
+    }
   }
   if (!(opacity_criterion > 0.0 && opacity_criterion < 1.0)) {
-    return Error{"--opacity-criterion: must be in (0, 1) (got " + format_number(opacity_criterion) + ")"};
+    return Error{name("opacity_criterion") + ": must be in (0, 1) (got " + format_number(opacity_criterion) + ")"};
   }
-  if (max_responses && *max_responses < 1) return Error{"--max-responses: must be >= 1"};
-  if (scan_points < 0) return Error{"--scan-points: must be >= 0 (0 scans every cell)"};
-  if (scan_points > 0 && scan_points < 4) return Error{"--scan-points: must be 0 (every cell) or at least 4"};
-  if (!(scan_dwell_s > 0.0)) return Error{"--scan-dwell: must be > 0 seconds"};
-  if (contrast_orientations < 2) return Error{"contrast orientations: must be >= 2"};
-  if (max_minutes && !(*max_minutes > 0.0)) return Error{"--max-minutes: must be > 0"};
-  CATRA_TRY(bayes.validate());
+  if (max_responses && *max_responses < 1) return Error{name("max_responses") + ": must be >= 1"};
+  if (scan_points < 0) return Error{name("scan_points") + ": must be >= 0 (0 scans every cell)"};
+  if (scan_points > 0 && scan_points < 4) return Error{name("scan_points") + ": must be 0 (every cell) or at least 4"};
+  if (!(scan_dwell_s > 0.0)) return Error{name("scan_dwell_s") + ": must be > 0 seconds"};
+  if (contrast_orientations < 2) return Error{name("contrast_orientations") + ": must be >= 2"};
+  if (max_minutes && !(*max_minutes > 0.0)) return Error{name("max_minutes") + ": must be > 0"};
+  CATRA_TRY(bayes.validate(name));
   return {};
 }
 
@@ -96,16 +109,17 @@ Result<BayesInference> parse_bayes_inference(const std::string& name) {
   return parse_by_name("bayes inference", kBayesInferences, bayes_inference_name, name);
 }
 
-Status BayesOptions::validate() const {
+Status BayesOptions::validate(const OptionNamer& field_name) const {
   for (const auto& [name, v] : {std::pair<const char*, double>{"opacity", target_misclassified_share},
                                 {"attenuation", target_attenuation_sd}, {"psf_beta", target_beta_sd},
                                 {"psf_log_sigma", target_log_sigma_sd}, {"contrast", target_contrast_sd}}) {
     if (!(v > 0.0 && v < 1.0)) {
-      return Error{std::string("bayes target ") + name + ": must be in (0, 1) (got " + format_number(v) + ")"};
+      return Error{field_name("targets") + ": " + name + ": must be in (0, 1) (got " + format_number(v) + ")"};
     }
   }
   if (catch_every < 0 || catch_every == 1) {
-    return Error{"bayes catch_every: must be 0 (no catch trials) or at least 2 (got " + std::to_string(catch_every) + ")"};
+    return Error{field_name("catch_every") + ": must be 0 (no catch trials) or at least 2 (got " + std::to_string(catch_every) +
+                 ")"};
   }
   return {};
 }
@@ -115,7 +129,7 @@ Status parse_targets(const std::string& list, BayesOptions& o) {
   std::string item;
   while (std::getline(in, item, ',')) {
     const auto eq = item.find('=');
-    if (eq == std::string::npos) return Error{"--targets: \"" + item + "\" is not NAME=VALUE"};
+    if (eq == std::string::npos) return Error{"\"" + item + "\" is not NAME=VALUE"};
     const std::string name = item.substr(0, eq);
     double v = 0.0;
     try {
@@ -123,14 +137,14 @@ Status parse_targets(const std::string& list, BayesOptions& o) {
       v = std::stod(item.substr(eq + 1), &used);
       if (used != item.size() - eq - 1) throw std::invalid_argument("trailing");
     } catch (const std::exception&) {
-      return Error{"--targets: " + name + ": \"" + item.substr(eq + 1) + "\" is not a number"};
+      return Error{name + ": \"" + item.substr(eq + 1) + "\" is not a number"};
     }
     if (name == "opacity") o.target_misclassified_share = v;
     else if (name == "attenuation") o.target_attenuation_sd = v;
     else if (name == "psf_beta") o.target_beta_sd = v;
     else if (name == "psf_log_sigma") o.target_log_sigma_sd = v;
     else if (name == "contrast") o.target_contrast_sd = v;
-    else return Error{"--targets: unknown map \"" + name + "\" (known: opacity, attenuation, psf_beta, psf_log_sigma, contrast)"};
+    else return Error{"unknown map \"" + name + "\" (known: opacity, attenuation, psf_beta, psf_log_sigma, contrast)"};
   }
   return {};
 }

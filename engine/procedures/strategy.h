@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <set>
@@ -23,7 +24,16 @@ namespace catra {
 enum class MapKind { kOpacity, kAttenuation, kPsf, kContrast };
 const char* map_kind_name(MapKind kind);
 // Parses "opacity,attenuation,psf,contrast"; an Error names the bad entry.
+// Errors name no option: the caller says where the list came from.
 Result<std::set<MapKind>> parse_map_kinds(const std::string& list);
+
+// How a message names a session option (issue 12: engine errors name the
+// field the way its user wrote it). The default names the command line's
+// flag ("scan_dwell_s" -> "--scan-dwell"); a study file names its key
+// ("`session.scan_dwell_s`"). `field` is the option's key in a study file's
+// [session] table and in the session log's options.
+using OptionNamer = std::function<std::string(const std::string& field)>;
+std::string command_line_flag(const std::string& field);
 // The maps a prototype can measure.
 std::set<MapKind> measurable_maps(const Prototype& prototype);
 
@@ -62,8 +72,8 @@ struct BayesOptions {
   int catch_every = 0;
 
   // Targets in (0, 1), catch_every >= 0 (or 1 would ask nothing else: >= 2);
-  // the message names the field.
-  Status validate() const;
+  // the message names the field as `name` does.
+  Status validate(const OptionNamer& name = command_line_flag) const;
 };
 
 struct SessionOptions {
@@ -81,8 +91,9 @@ struct SessionOptions {
 
   BayesOptions bayes;  // strategy bayes only
 
-  // Checks ranges; messages name the option.
-  Status validate(const Prototype& prototype) const;
+  // Checks ranges and that the prototype can measure the maps; messages
+  // name the option as `name` does.
+  Status validate(const Prototype& prototype, const OptionNamer& name = command_line_flag) const;
 };
 
 class Strategy {
@@ -99,6 +110,7 @@ class Strategy {
 
 // Parses "opacity=0.05,attenuation=0.05,psf_beta=..,psf_log_sigma=..,contrast=.." into the
 // bayes targets of `options`; an Error names the bad entry.
+// "NAME=VALUE,..."; errors name no option (the caller says where the list came from).
 Status parse_targets(const std::string& list, BayesOptions& options);
 
 // The registry: one entry per strategy.

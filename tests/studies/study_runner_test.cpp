@@ -266,6 +266,20 @@ TEST(StudyFile, RulesNameTheKey) {
   bad(screening + "[session]\ntargets = \"size=0.1\"\n", "`session.targets`");
   bad(screening + "[session]\ncatch_every = 1\n", "`session.catch_every`");
   bad(screening + "[session]\ncatch_every = -4\n", "`session.catch_every`");
+  // Issue 12: the session options are checked against every prototype when
+  // the file is read, under the file's own names (they once stopped the run
+  // with an internal error, exit 134, at its first session).
+  bad(screening + "[session]\nscan_points = 2\n", "s.toml: key `session.scan_points`: must be 0 (every cell) or at least 4");
+  bad(screening + "[session]\nopacity_criterion = 1.5\n", "key `session.opacity_criterion`: must be in (0, 1)");
+  bad(screening + "[session]\nmaps = \"psf\"\n", "key `session.maps`: ");
+  bad(screening + "[session]\nmaps = \"opacity,nonsense\"\n", "key `session.maps`: unknown map \"nonsense\"");
+  bad(screening + "[session]\ntargets = \"opacity=2\"\n", "key `session.targets`: opacity: must be in (0, 1)");
+  const std::string dir = test::temp_dir("study-bad-session");
+  const std::string file = test::write_text(dir + "/bad.toml", screening + "[session]\nscan_points = 2\n");
+  auto r = test::run_catra("study run " + file + " --out " + dir + "/out --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("`session.scan_points`"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--scan-points"), std::string::npos) << r.err;
 }
 
 TEST(StudyFile, SessionTableTakesTheBayesOptions) {

@@ -251,7 +251,7 @@ TEST(BayesStrategy, TheAlternativesRunAndTheBadOnesAreRefused) {
   EXPECT_NE(parse_targets("attenuation", o.bayes).error().message.find("NAME=VALUE"), std::string::npos);
   EXPECT_NE(parse_targets("attenuation=x", o.bayes).error().message.find("not a number"), std::string::npos);
   o.bayes.target_attenuation_sd = 2.0;
-  EXPECT_NE(o.validate(proto).error().message.find("bayes target attenuation"), std::string::npos);
+  EXPECT_NE(o.validate(proto).error().message.find("--targets: attenuation: must be in (0, 1)"), std::string::npos);
   EXPECT_FALSE(o.validate(proto).ok());
 }
 
