@@ -9,16 +9,17 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # Build type Sanitize: AddressSanitizer + UndefinedBehaviorSanitizer, every
-# finding fatal (-fno-sanitize-recover), -O1 so that the suite still runs in
-# CI's time (scripts/sanitize.sh, docs/reliability.md). CATRA_TSAN=ON instead
-# builds ThreadSanitizer (the two cannot share a binary).
+# finding fatal (-fno-sanitize-recover), -O2 so that the suite runs in CI's
+# time (at -O1 the Eigen-heavy planner made the suite 2.4 times slower than
+# the release build's; scripts/sanitize.sh, docs/reliability.md).
+# CATRA_TSAN=ON instead builds ThreadSanitizer (the two cannot share a binary).
 option(CATRA_TSAN "build type Sanitize with ThreadSanitizer instead of ASan+UBSan" OFF)
 if(CATRA_TSAN)
   set(catra_sanitize_flags "-fsanitize=thread")
 else()
   set(catra_sanitize_flags "-fsanitize=address,undefined -fno-sanitize-recover=all")
 endif()
-set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g -fno-omit-frame-pointer ${catra_sanitize_flags}")
+set(CMAKE_CXX_FLAGS_SANITIZE "-O2 -g -fno-omit-frame-pointer ${catra_sanitize_flags}")
 set(CMAKE_C_FLAGS_SANITIZE "${CMAKE_CXX_FLAGS_SANITIZE}")
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")

@@ -48,7 +48,9 @@ fi
 # Every finding ends the test that made it.
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+# TSan: reports from inside Debian's uninstrumented Open MPI and OpenImageIO
+# are suppressed by module (tests/sanitizers/tsan.supp says why).
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$root/tests/sanitizers/tsan.supp"
 # Leaks are checked in every test but those whose processes load the Mesa GL
 # drivers or Open MPI: both keep allocations past exit from plugins they have
 # already unloaded, so LeakSanitizer can neither attribute nor suppress them.

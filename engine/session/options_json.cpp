@@ -35,7 +35,7 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
   for (const auto& m : j.at("maps")) list += (list.empty() ? "" : ",") + m.get<std::string>();
   if (!list.empty()) {
     auto maps = parse_map_kinds(list);
-    CATRA_TRY(maps);
+    if (!maps.ok()) return Error{"session log: options: `maps`: " + maps.error().message};
     o.maps = maps.value();
   }
   o.opacity_criterion = j.at("opacity_criterion").get<double>();
@@ -66,7 +66,10 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
     o.bayes.target_contrast_sd = t.at("contrast").get<double>();
   }
   o.bayes.catch_every = j.value("catch_every", 0);
-  if (Status s = o.bayes.validate(); !s.ok()) return Error{"session log: options: " + s.error().message};
+  // Named as the log's options name them.
+  if (Status s = o.bayes.validate([](const std::string& field) { return "session log: options: `" + field + "`"; }); !s.ok()) {
+    return s.error();
+  }
   return o;
 } catch (const nlohmann::json::exception& e) {
   return Error{std::string("session log: malformed options (") + e.what() + ")"};

@@ -136,34 +136,29 @@ Result<std::unique_ptr<SessionLog>> SessionLog::create(const std::string& path, 
   return log;
 }
 
-Result<std::unique_ptr<SessionLog>> SessionLog::open(const std::string& path) {
+Result<std::unique_ptr<SessionLog>> SessionLog::open_existing(const std::string& path, bool read_only) {
   if (!std::filesystem::is_regular_file(path)) return Error{path + ": no session log here"};
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path.c_str(), &db, read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
     Error e{path + ": cannot open the session log: " + sqlite3_errmsg(db)};
     sqlite3_close(db);
     return e;
   }
   std::unique_ptr<SessionLog> log(new SessionLog(db, path));
-  CATRA_TRY(log->exec("PRAGMA synchronous = FULL;"));
-  // A short write-ahead log (64 pages, 256 KB, not SQLite's 4 MB): a nearly full
-  // disk still takes a session, and the log file holds the answers sooner.
-  CATRA_TRY(log->exec("PRAGMA wal_autocheckpoint = 64;"));
-  CATRA_TRY(log->read_record(/*migrate=*/true));
+  if (!read_only) {
+    CATRA_TRY(log->exec("PRAGMA synchronous = FULL;"));
+    // A short write-ahead log (64 pages, 256 KB, not SQLite's 4 MB): a nearly
+    // full disk still takes a session, and the log file holds the answers sooner.
+    CATRA_TRY(log->exec("PRAGMA wal_autocheckpoint = 64;"));
+  }
+  CATRA_TRY(log->read_record(/*migrate=*/!read_only));
   return log;
 }
 
+Result<std::unique_ptr<SessionLog>> SessionLog::open(const std::string& path) { return open_existing(path, false); }
+
 Result<std::unique_ptr<SessionLog>> SessionLog::open_read_only(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) return Error{path + ": no session log here"};
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    Error e{path + ": cannot open the session log: " + sqlite3_errmsg(db)};
-    sqlite3_close(db);
-    return e;
-  }
-  std::unique_ptr<SessionLog> log(new SessionLog(db, path));
-  CATRA_TRY(log->read_record(/*migrate=*/false));
-  return log;
+  return open_existing(path, true);
 }
 
 Status SessionLog::read_record(bool migrate) {

@@ -73,6 +73,7 @@ class SessionLog {
   SessionLog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
   Status exec(const std::string& sql);
   Error sql_error(const std::string& what) const;
+  static Result<std::unique_ptr<SessionLog>> open_existing(const std::string& path, bool read_only);
   Status read_record(bool migrate);
   Status migrate_from(int version);
 

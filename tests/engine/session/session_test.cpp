@@ -109,10 +109,11 @@ pid_t spawn_catra(const std::vector<std::string>& args) {
 
 TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   const std::string dir = test::temp_dir("session-resume");
-  // Drift, fatigue and realignments: its session would run to ~4000 answers;
-  // all 18 of its realignments (pupil trials) fall in the first 600, which the
-  // limit keeps (the limit is part of the logged options, so the resumed runs
-  // stop there too). scripts/crash_matrix.py kills every strategy and prototype.
+  // Drift, fatigue and realignments: its session would run to ~4000 answers
+  // (16 realignments); the first 600, which the limit keeps, hold fatigue,
+  // drift and two realignments (answers 297 and 422 at seed 21). The limit is
+  // part of the logged options, so the resumed runs stop there too.
+  // scripts/crash_matrix.py kills every strategy on every prototype.
   const std::string eye = test::eye_path("e7-spots-tired");
   auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 21 --max-responses 600 --out " + dir + "/full");
   ASSERT_EQ(full.exit_code, 0) << full.err;
@@ -155,7 +156,7 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   EXPECT_NE(resumed.out.find("resumed after"), std::string::npos);
   EXPECT_EQ(deterministic_part(killed + "/maps.json"), expected);
   EXPECT_EQ(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials"), total);
-  EXPECT_GT(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials WHERE task = 'pupil'"), 0);
+  EXPECT_GE(count_rows(killed + "/session.sqlite", "SELECT COUNT(*) FROM trials WHERE realigned = 1"), 2);
 }
 
 // Issue 12: one writer per session folder. While a session runs, a second
