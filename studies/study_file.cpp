@@ -126,7 +126,10 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     auto r = number_list(b, "responses");
     CATRA_TRY(r);
     for (double x : r.value()) {
-      if (!(x >= 1.0) || x != std::floor(x)) return b.error("responses", "must be whole numbers >= 1");
+      // Bounded (fuzzing found 3.3e14, which no int holds): no session is a million answers long.
+      if (!(x >= 1.0 && x <= 1e6) || x != std::floor(x)) {
+        return b.error("responses", "must be whole numbers in 1 .. 1000000");
+      }
       s.budget_responses.push_back(static_cast<int>(x));
     }
     auto m = number_list(b, "minutes");

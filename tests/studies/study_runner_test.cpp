@@ -259,6 +259,10 @@ TEST(StudyFile, RulesNameTheKey) {
   bad("name = \"x\"\nanalyses = [\"stability\"]\n[stability]\nparameter = \"mood\"\nvalues = [1]\n" + cohort,
       "`stability.parameter`");
   bad("name = \"x\"\nanalyses = [\"speed_accuracy\"]\n[budgets]\nresponses = [0.5]\n" + cohort, "`budgets.responses`");
+  // Fuzzing found a budget beyond int (UndefinedBehaviorSanitizer: the cast);
+  // tests/fuzz/regressions/study/ keeps the input.
+  bad("name = \"x\"\nanalyses = [\"speed_accuracy\"]\n[budgets]\nresponses = [25, 333333333333350]\n" + cohort,
+      "`budgets.responses`: must be whole numbers in 1 .. 1000000");
   const std::string screening = "name = \"x\"\nanalyses = [\"screening\"]\n" + cohort;
   bad(screening + "[session]\nbayes_prior = \"flat\"\n", "`session.bayes_prior`");
   bad(screening + "[session]\nbayes_inference = \"magic\"\n", "`session.bayes_inference`");
