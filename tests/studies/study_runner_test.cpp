@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <thread>
 
@@ -141,6 +142,38 @@ void wait_for_records(const std::string& dir, std::size_t count) {
   }
 }
 
+// The live processes whose command line names `dir` (a study's --out), this
+// one aside. A process that has exited (a zombie) has an empty command line
+// and has released its files, the folder's lock among them.
+std::vector<pid_t> processes_naming(const std::string& dir) {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name));
+    if (pid == ::getpid()) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmdline.find(dir) != std::string::npos) out.push_back(pid);
+  }
+  return out;
+}
+
+// Kills every process still running the study in `dir` and waits (up to 30
+// s) until none is left. A SIGKILLed rank takes a moment to exit, and
+// mpirun's ranks need not share its process group: until they are gone they
+// hold the folder's lock, and a rerun is refused, rightly, as "in use".
+void kill_what_is_left(const std::string& dir) {
+  for (int waited = 0; waited < 300; ++waited) {
+    const std::vector<pid_t> left = processes_naming(dir);
+    if (left.empty()) return;
+    for (pid_t p : left) ::kill(p, SIGKILL);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ADD_FAILURE() << "processes of the study in " << dir << " still running 30 s after SIGKILL";
+}
+
 // Issue 12: a study killed part-way (SIGKILL, every process of it) loses no
 // session it had finished: the rerun keeps each record byte for byte and ends
 // with the outputs of an uninterrupted run.
@@ -163,6 +196,7 @@ void expect_kill_loses_nothing(const std::string& dir, const std::string& file, 
   int status = 0;
   ::waitpid(group, &status, 0);
   ::kill(-group, SIGKILL);  // whatever is left of it
+  kill_what_is_left(dir);
   const auto before = job_records(dir);
   ASSERT_GE(before.size(), 4u);
   ASSERT_LT(before.size(), 32u) << "the study ended before it was killed";
