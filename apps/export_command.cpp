@@ -40,14 +40,15 @@ CommandRun add_export_command(CLI::App& app) {
     request.keep_subject_id = a->keep_subject_id;
     request.force = a->force;
     request.hash_subject = [a](const std::string& id) -> Result<std::string> {
-      auto salt = subject_salt(a->subject_salt);
+      auto salt = subject_salt(a->subject_salt, /*make_if_missing=*/false);
       if (!salt.ok()) return Error{"--subject-salt: " + salt.error().message};
       return hashed_subject(salt.value(), id);
     };
-    auto done = export_sessions(request);
+    bool write_failed = false;
+    auto done = export_sessions(request, &write_failed);
     if (!done.ok()) {
       std::cerr << "catra export: " << done.error().message << "\n";
-      return kExitBadInput;
+      return write_failed ? kExitFailure : kExitBadInput;
     }
     if (!a->quiet) {
       const ExportSummary& s = done.value();

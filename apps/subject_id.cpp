@@ -10,7 +10,7 @@
 
 namespace catra {
 
-Result<std::string> subject_salt(const std::string& file) {
+Result<std::string> subject_salt(const std::string& file, bool make_if_missing) {
   std::string path = file;
   if (path.empty()) {
     const char* xdg = std::getenv("XDG_CONFIG_HOME");
@@ -20,6 +20,9 @@ Result<std::string> subject_salt(const std::string& file) {
     }
     path = (xdg && *xdg ? std::string(xdg) : std::string(home) + "/.config") + "/catra/subject-salt";
     if (!std::filesystem::exists(path)) {
+      if (!make_if_missing) {
+        return Error{"no salt file " + path + " on this machine; give the one the sessions were hashed with as --subject-salt FILE"};
+      }
       std::error_code ec;
       std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
       if (ec) return Error{"cannot make the folder of the salt file " + path + ": " + ec.message()};

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,8 @@
 #include "engine/maps/maps_json.h"
 #include "engine/session/folder_lock.h"
 #include "engine/session/session_log.h"
+#include "observers/eye.h"
+#include "observers/eye_toml.h"
 #include "studies/csv_table.h"
 
 namespace catra {
@@ -35,6 +38,25 @@ struct ReadSession {
   SessionRecord record;
   std::vector<LoggedTrial> trials;
 };
+
+// A folder's path as one spelling: absolute, symbolic links resolved as far
+// as it exists, no trailing separator (`--out shared/` is `shared`).
+fs::path normal_path(const std::string& p) {
+  std::error_code ec;
+  fs::path n = fs::weakly_canonical(fs::absolute(p), ec);
+  if (ec) n = fs::absolute(p).lexically_normal();
+  if (n.filename().empty() && n.has_parent_path()) n = n.parent_path();
+  return n;
+}
+
+// Whether `inner` is `outer` or lies below it.
+bool within(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
 
 Result<ReadSession> read_session(const std::string& dir) {
   ReadSession s;
@@ -70,9 +92,11 @@ Result<ReadSession> read_session(const std::string& dir) {
   if (s.maps.responses) {
     for (const auto& [task, n] : *s.maps.responses) mapped += task == "total" ? 0 : n;
   }
-  if (logged != mapped) {
-    return Error{dir + ": maps.json counts " + std::to_string(mapped) + " responses but session.sqlite holds " +
-                 std::to_string(logged) + "; they are not of one session"};
+  if (logged != mapped || s.maps.seed != s.record.seed || s.maps.prototype != s.record.prototype_name) {
+    return Error{dir + ": maps.json (" + std::to_string(mapped) + " responses, seed " + std::to_string(s.maps.seed) +
+                 ", prototype " + s.maps.prototype + ") and session.sqlite (" + std::to_string(logged) +
+                 " responses, seed " + std::to_string(s.record.seed) + ", prototype " + s.record.prototype_name +
+                 ") are not of one session"};
   }
   return s;
 }
@@ -180,23 +204,38 @@ and the SQLite logs themselves.
 
 }  // namespace
 
-Result<ExportSummary> export_sessions(const ExportRequest& request) {
+Result<ExportSummary> export_sessions(const ExportRequest& request, bool* write_failed) {
+  bool ignored_flag = false;
+  bool& failed_writing = write_failed ? *write_failed : ignored_flag;
+  failed_writing = false;
   if (request.session_dirs.empty()) return Error{"no session folder given"};
   if (request.out_dir.empty()) return Error{"--out: no output folder given"};
-  const fs::path out = fs::absolute(request.out_dir).lexically_normal();
-  for (const std::string& dir : request.session_dirs) {
-    const fs::path d = fs::absolute(dir).lexically_normal();
-    if (d == out) return Error{"--out " + request.out_dir + ": is the session folder " + dir};
-  }
+  const fs::path out = normal_path(request.out_dir);
   std::error_code ec;
+  std::set<fs::path> seen;
+  for (const std::string& dir : request.session_dirs) {
+    const fs::path d = normal_path(dir);
+    if (within(out, d) || within(d, out)) {
+      return Error{"--out " + request.out_dir + ": is, holds or lies inside the session folder " + dir};
+    }
+    if (!seen.insert(d).second) return Error{dir + ": given twice"};
+  }
   if (fs::exists(out, ec)) {
     if (!fs::is_directory(out, ec)) return Error{"--out " + request.out_dir + ": exists and is not a folder"};
-    if (!fs::is_empty(out, ec) && !request.force) {
-      return Error{"--out " + request.out_dir + ": exists and is not empty; --force replaces it"};
+    if (!fs::is_empty(out, ec)) {
+      if (!request.force) return Error{"--out " + request.out_dir + ": exists and is not empty; --force replaces it"};
+      // --force replaces an earlier export only, never a folder of anything else.
+      if (!fs::exists(out / "MANIFEST.sha256", ec) || fs::exists(out / "session.sqlite", ec)) {
+        return Error{"--out " + request.out_dir + ": is not an earlier export (no MANIFEST.sha256); --force replaces "
+                     "only those"};
+      }
     }
   }
   fs::create_directories(out.parent_path(), ec);
-  if (ec) return Error{"--out " + request.out_dir + ": cannot make its parent folder: " + ec.message()};
+  if (ec) {
+    failed_writing = true;
+    return Error{"--out " + request.out_dir + ": cannot make its parent folder: " + ec.message()};
+  }
 
   // The scratch folder: beside the output (one file system, so that the
   // rename is atomic), named after this process; removed on any failure.
@@ -210,7 +249,10 @@ Result<ExportSummary> export_sessions(const ExportRequest& request) {
     }
   } cleanup{scratch};
   fs::create_directories(scratch / "sessions", ec);
-  if (ec) return Error{"--out " + request.out_dir + ": cannot write beside it: " + ec.message()};
+  if (ec) {
+    failed_writing = true;
+    return Error{"--out " + request.out_dir + ": cannot write beside it: " + ec.message()};
+  }
 
   ExportSummary summary;
   CsvTable sessions({"session", "subject", "eye", "observer", "prototype", "strategy", "seed", "software_version",
@@ -246,12 +288,28 @@ Result<ExportSummary> export_sessions(const ExportRequest& request) {
     setup["seed"] = s.record.seed;
     setup["software_version"] = s.record.software_version;
     setup["log_schema_version"] = s.record.schema_version;
-    setup["options"] = ordered_json::parse(s.record.options_json, nullptr, false);
+    const ordered_json options = ordered_json::parse(s.record.options_json, nullptr, false);
+    if (!options.is_object()) return Error{dir + ": session.sqlite: the options are not valid JSON"};
+    setup["options"] = options;
     setup["prototype"] = s.record.prototype_name;
     setup["prototype_toml"] = s.record.prototype_toml;
     // A simulated person's eye file is the truth the maps are scored against;
-    // a person has none.
-    if (s.record.observer != "human") setup["eye_toml"] = s.record.eye_toml;
+    // a person has none. It is written again from the parsed eye, so that no
+    // comment of the original goes with it; an eye drawn from image files is
+    // left out (an image's path is a path, and the images do not go along).
+    if (s.record.observer != "human") {
+      auto eye = parse_eye_toml(s.record.eye_toml, "eye", s.record.eye_base_dir);
+      bool images = !eye.ok();
+      if (eye.ok()) {
+        for (const Region& r : eye.value().regions) images = images || !r.image_file.empty();
+      }
+      if (images) {
+        setup["eye_toml"] = nullptr;
+        setup["eye_left_out"] = "the eye file draws regions from image files, which an export does not carry";
+      } else {
+        setup["eye_toml"] = eye_to_toml(eye.value());
+      }
+    }
     const std::string base = std::string("sessions/") + id + "/";
     files.emplace_back(base + "maps.json", maps_to_json(m).dump(2) + "\n");
     files.emplace_back(base + "setup.json", setup.dump(2) + "\n");
@@ -262,6 +320,9 @@ Result<ExportSummary> export_sessions(const ExportRequest& request) {
   files.emplace_back("trials.csv", trials.text());
   files.emplace_back("README.txt", kReadme);
 
+  // From here on every input has been read and checked: a failure is the
+  // file system's (exit 1).
+  failed_writing = true;
   std::string manifest;
   for (const auto& [rel, contents] : files) {
     fs::create_directories((scratch / rel).parent_path(), ec);
@@ -288,6 +349,7 @@ Result<ExportSummary> export_sessions(const ExportRequest& request) {
   }
   cleanup.path.clear();
   if (replacing) fs::remove_all(old, ec);
+  failed_writing = false;
   return summary;
 }
 

@@ -48,9 +48,11 @@ struct ExportSummary {
 // Writes the export into a scratch folder beside `out_dir` and renames it
 // into place once whole: a failure leaves no partial export. Each session
 // folder is locked while it is read (FolderLock), so that none is written
-// meanwhile; a folder that cannot be written is read without one. Errors
-// name the folder and the rule (an unfinished session, a log and maps.json
-// that disagree, an existing output).
-Result<ExportSummary> export_sessions(const ExportRequest& request);
+// meanwhile; a folder this process cannot write is read without the lock,
+// its log opened immutable. Errors name the folder and the rule (an
+// unfinished session, a log and maps.json that disagree, an output that is a
+// session folder, holds one or is not an earlier export); `write_failed` is
+// set when the inputs were good but writing the export failed (exit 1).
+Result<ExportSummary> export_sessions(const ExportRequest& request, bool* write_failed = nullptr);
 
 }  // namespace catra

@@ -1,8 +1,10 @@
 #include "engine/session/session_log.h"
 
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <charconv>
+#include <cstdio>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -138,8 +140,31 @@ Result<std::unique_ptr<SessionLog>> SessionLog::create(const std::string& path, 
 
 Result<std::unique_ptr<SessionLog>> SessionLog::open_existing(const std::string& path, bool read_only) {
   if (!std::filesystem::is_regular_file(path)) return Error{path + ": no session log here"};
+  // Read-only: a URI with mode=ro; in a folder this process cannot write,
+  // also immutable=1, since a write-ahead-log database cannot otherwise be
+  // opened there (SQLite needs to make its -shm file beside it). Immutable
+  // reads ignore a -wal file: the answers of a log not closed cleanly may be
+  // missing, which `catra export` catches (its response count must match
+  // maps.json) and refuses rather than exporting less.
+  std::string name = path;
+  int flags = SQLITE_OPEN_READWRITE;
+  if (read_only) {
+    const std::string dir = std::filesystem::absolute(path).parent_path().string();
+    name = "file:";
+    for (char c : std::filesystem::absolute(path).string()) {
+      if (c == '%' || c == '?' || c == '#' || c == ' ') {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%%%02X", static_cast<unsigned char>(c));
+        name += hex;
+      } else {
+        name += c;
+      }
+    }
+    name += ::access(dir.c_str(), W_OK) == 0 ? "?mode=ro" : "?mode=ro&immutable=1";
+    flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+  }
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(name.c_str(), &db, flags, nullptr) != SQLITE_OK) {
     Error e{path + ": cannot open the session log: " + sqlite3_errmsg(db)};
     sqlite3_close(db);
     return e;

@@ -1,6 +1,7 @@
 // `catra export` (issue 12, docs/export.md): what a study may share. Tidy
 // tables whose rows are the sessions' answers and cells, a manifest that
 // checks, no path or identifier kept as given, and no partial output.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -56,7 +57,10 @@ std::vector<std::vector<std::string>> read_csv(const std::string& path) {
 std::size_t column(const std::vector<std::vector<std::string>>& rows, const std::string& name) {
   const auto& h = rows.front();
   const auto it = std::find(h.begin(), h.end(), name);
-  EXPECT_NE(it, h.end()) << name;
+  if (it == h.end()) {
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
   return static_cast<std::size_t>(it - h.begin());
 }
 
@@ -191,21 +195,95 @@ TEST_F(Export, RefusesWhatItCannotExportAndWritesNothing) {
   ASSERT_EQ(partial.exit_code, 0) << partial.err;
   fs::remove(*dir_ + "/unfinished/maps.json");
   fails(session("bob-jones") + " " + session("unfinished") + " --out " + test::shell_quote(out), "has not finished");
+  // A log not marked finished, though its maps.json is there.
+  ASSERT_EQ(test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) +
+                            " --max-responses 20 --out " + session("unmarked")).exit_code, 0);
+  ASSERT_EQ(std::system(("sqlite3 " + test::shell_quote(*dir_ + "/unmarked/session.sqlite") +
+                         " \"DELETE FROM meta WHERE key = 'finished'\"").c_str()), 0);
+  fails(session("unmarked") + " --out " + test::shell_quote(out), "has not finished");
   fails(session("nowhere") + " --out " + test::shell_quote(out), "nowhere");
-  fails(session("bob-jones") + " --out " + session("bob-jones"), "is the session folder");
+  // The output may not be a session folder, hold one or lie inside one,
+  // however it is spelled; a folder given twice is refused.
+  fails(session("bob-jones") + " --out " + session("bob-jones"), "is, holds or lies inside the session folder");
+  fails(session("bob-jones") + " --out " + test::shell_quote(*dir_ + "/bob-jones/"), "is, holds or lies inside");
+  fails(session("bob-jones") + " --force --out " + test::shell_quote(*dir_), "is, holds or lies inside");
+  fails(session("bob-jones") + " --out " + test::shell_quote(*dir_ + "/bob-jones/images/x"), "is, holds or lies inside");
+  fails(session("bob-jones") + " " + test::shell_quote(*dir_ + "/./bob-jones/") + " --out " + test::shell_quote(out),
+        "given twice");
+  // --force replaces an earlier export only.
+  test::write_text(*dir_ + "/notes/keep.txt", "a folder of something else\n");
+  fails(session("bob-jones") + " --force --out " + test::shell_quote(*dir_ + "/notes"), "not an earlier export");
+  EXPECT_TRUE(fs::exists(*dir_ + "/notes/keep.txt"));
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(*dir_)) {
     EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
   }
-  // An existing output is replaced only with --force.
-  ASSERT_EQ(test::run_catra("export --quiet " + session("bob-jones") + " --out " + test::shell_quote(out)).exit_code, 0);
+  // An existing output is replaced only with --force (a trailing slash is
+  // the same folder).
+  ASSERT_EQ(test::run_catra("export --quiet " + session("bob-jones") + " --out " + test::shell_quote(out + "/")).exit_code, 0);
   fails(session("bob-jones") + " --out " + test::shell_quote(out), "--force");
   auto forced = test::run_catra("export --quiet --force " + session("alice-smith-2026") + " --out " + test::shell_quote(out));
   EXPECT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_EQ(read_csv(out + "/sessions.csv").size(), 2u);
+  for (const auto& e : fs::directory_iterator(*dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".old-"), std::string::npos) << e.path();
+  }
   // A session whose maps.json is of another session is refused.
   fs::copy_file(*dir_ + "/alice-smith-2026/maps.json", *dir_ + "/unfinished/maps.json");
   fails(session("unfinished") + " --out " + test::shell_quote(*dir_ + "/mixed"), "not of one session");
+}
+
+TEST_F(Export, AnIdentifierKeptAsGivenIsNeverHashedWithANewSalt) {
+  // No salt on this machine and none given: refused, not hashed with a salt
+  // made up now, whose hashes would match no other site's.
+  const std::string home = *dir_ + "/empty-home";
+  fs::create_directories(home);
+  const std::string cmd = "env -u XDG_CONFIG_HOME HOME=" + test::shell_quote(home) + " " + CATRA_BINARY + " export " +
+                          session("alice-smith-2026") + " --out " + test::shell_quote(*dir_ + "/nosalt2") + " 2>" +
+                          test::shell_quote(*dir_ + "/nosalt2.err");
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_NE(test::read_text(*dir_ + "/nosalt2.err").find("no salt file"), std::string::npos);
+  EXPECT_FALSE(fs::exists(home + "/.config/catra/subject-salt"));
+  EXPECT_FALSE(fs::exists(*dir_ + "/nosalt2"));
+}
+
+// A folder nobody may write (an archive, another user's): read without its
+// lock, the log opened immutable; exported whole. Run as user nobody, as in
+// Session.AReadOnlyFolderIsRefusedUntouchedAndResumesOnceWritable.
+TEST_F(Export, AReadOnlySessionFolderIsExported) {
+  const std::string ro = *dir_ + "/archive";
+  fs::copy(*dir_ + "/bob-jones", ro, fs::copy_options::recursive);
+  fs::remove(ro + "/.catra.lock");
+  using fs::perms;
+  const perms file = perms::owner_read | perms::group_read | perms::others_read;
+  for (const auto& e : fs::recursive_directory_iterator(ro)) {
+    fs::permissions(e.path(), e.is_directory() ? file | perms::owner_exec | perms::group_exec | perms::others_exec : file);
+  }
+  fs::permissions(ro, file | perms::owner_exec | perms::group_exec | perms::others_exec);
+  const std::string writable = *dir_ + "/for-nobody";
+  fs::create_directories(writable);
+  fs::permissions(writable, perms::all);
+  const std::string catra = writable + "/catra";
+  fs::copy_file(CATRA_BINARY, catra);
+  auto listing = [&ro]() {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(ro)) {
+      if (e.is_regular_file()) files[e.path().string()] = test::read_text(e.path().string());
+    }
+    return files;
+  };
+  const auto before = listing();
+  const std::string as_user = ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  const int rc = std::system((as_user + test::shell_quote(catra) + " export --quiet " + test::shell_quote(ro) +
+                              " --out " + test::shell_quote(writable + "/out") + " 2>" +
+                              test::shell_quote(writable + "/err")).c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 0) << test::read_text(writable + "/err");
+  EXPECT_EQ(read_csv(writable + "/out/trials.csv").size(), 151u);  // the header and 150 answers
+  EXPECT_TRUE(listing() == before) << "the read-only session folder changed";
+  fs::permissions(ro, perms::owner_all);
 }
 
 TEST_F(Export, ASessionBeingWrittenIsNotRead) {
