@@ -1,6 +1,7 @@
 // `catra export` (issue 12, docs/export.md): what a study may share. Tidy
 // tables whose rows are the sessions' answers and cells, a manifest that
 // checks, no path or identifier kept as given, and no partial output.
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -198,8 +199,12 @@ TEST_F(Export, RefusesWhatItCannotExportAndWritesNothing) {
   // A log not marked finished, though its maps.json is there.
   ASSERT_EQ(test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) +
                             " --max-responses 20 --out " + session("unmarked")).exit_code, 0);
-  ASSERT_EQ(std::system(("sqlite3 " + test::shell_quote(*dir_ + "/unmarked/session.sqlite") +
-                         " \"DELETE FROM meta WHERE key = 'finished'\"").c_str()), 0);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((*dir_ + "/unmarked/session.sqlite").c_str(), &db), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db, "DELETE FROM meta WHERE key = 'finished';", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
   fails(session("unmarked") + " --out " + test::shell_quote(out), "has not finished");
   fails(session("nowhere") + " --out " + test::shell_quote(out), "nowhere");
   // The output may not be a session folder, hold one or lie inside one,
