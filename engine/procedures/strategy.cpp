@@ -53,12 +53,14 @@ std::string command_line_flag(const std::string& field) {
 }
 
 Status SessionOptions::validate(const Prototype& p, const OptionNamer& name) const {
+  // The prototype draws the test each asked map needs.
+  auto needs = [&](Task t) -> Status {
+    if (Status s = require_task(p, t); !s.ok()) return Error{name("maps") + ": " + s.error().message};
+    return {};
+  };
   for (MapKind m : maps) {
-    for (Task t : {Task::kPsf, Task::kContrast}) {
-      if (m == (t == Task::kPsf ? MapKind::kPsf : MapKind::kContrast)) {
-        if (Status s = require_task(p, t); !s.ok()) return Error{name("maps") + ": " + s.error().message};
-      }
-    }
+    if (m == MapKind::kPsf) CATRA_TRY(needs(Task::kPsf));
+    if (m == MapKind::kContrast) CATRA_TRY(needs(Task::kContrast));
   }
   if (!(opacity_criterion > 0.0 && opacity_criterion < 1.0)) {
     return Error{name("opacity_criterion") + ": must be in (0, 1) (got " + format_number(opacity_criterion) + ")"};
