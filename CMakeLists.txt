@@ -38,6 +38,7 @@ endif()
 include(cmake/dependencies.cmake)
 include(cmake/catra_library.cmake)
 
+add_subdirectory(engine/base)
 add_subdirectory(planner)
 add_subdirectory(engine)
 add_subdirectory(observers)

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "apps/commands.h"
-#include "display/calibration.h"
-#include "display/photometer_readings.h"
+#include "display/calibration/calibration.h"
+#include "display/calibration/photometer_readings.h"
 #include "engine/core/atomic_file.h"
 #include "engine/optics/prototype.h"
 

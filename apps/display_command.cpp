@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "apps/commands.h"
-#include "display/frame_images.h"
-#include "display/presenter.h"
-#include "display/stimulus_layout.h"
-#include "display/stimulus_report.h"
+#include "display/layout/frame_images.h"
+#include "display/presenters/presenter.h"
+#include "display/layout/stimulus_layout.h"
+#include "display/layout/stimulus_report.h"
 #include "engine/optics/geometry.h"
 
 namespace catra {

@@ -43,17 +43,17 @@ using Json = nlohmann::ordered_json;
 // Either rule may end the run: the response budget, or the SD targets; the
 // minimum count of each outcome guards the SD rule (an early run of one answer
 // can make the posterior look narrow).
-std::unique_ptr<StoppingRule> stopping_rule(const QuestSpec& s) {
-  std::vector<std::unique_ptr<StoppingRule>> any;
-  if (s.stop_responses) any.push_back(stop_after_responses(*s.stop_responses));
-  std::vector<std::unique_ptr<StoppingRule>> all;
-  if (!s.stop_sd.empty()) all.push_back(stop_at_target_sd(s.stop_sd));
-  if (s.stop_min_outcomes) all.push_back(stop_after_min_outcomes(*s.stop_min_outcomes));
+std::unique_ptr<planner::StoppingRule> stopping_rule(const QuestSpec& s) {
+  std::vector<std::unique_ptr<planner::StoppingRule>> any;
+  if (s.stop_responses) any.push_back(planner::stop_after_responses(*s.stop_responses));
+  std::vector<std::unique_ptr<planner::StoppingRule>> all;
+  if (!s.stop_sd.empty()) all.push_back(planner::stop_at_target_sd(s.stop_sd));
+  if (s.stop_min_outcomes) all.push_back(planner::stop_after_min_outcomes(*s.stop_min_outcomes));
   if (all.size() == 1) any.push_back(std::move(all.front()));
-  if (all.size() > 1) any.push_back(stop_when_all(std::move(all)));
+  if (all.size() > 1) any.push_back(planner::stop_when_all(std::move(all)));
   if (any.empty()) return nullptr;
   if (any.size() == 1) return std::move(any.front());
-  return stop_when_any(std::move(any));
+  return planner::stop_when_any(std::move(any));
 }
 
 // Whole numbers print without ".0" so that a grid of integers reads back as
@@ -63,13 +63,13 @@ Json number(double v) {
   return Json(v);
 }
 
-Json named(const std::vector<GridDimension>& dims, const std::vector<double>& values) {
+Json named(const std::vector<planner::GridDimension>& dims, const std::vector<double>& values) {
   Json o = Json::object();
   for (std::size_t i = 0; i < dims.size(); ++i) o[dims[i].name] = number(values[i]);
   return o;
 }
 
-void print_next(int trial, const GridPosterior& q, const StimulusChoice& c) {
+void print_next(int trial, const planner::GridPosterior& q, const planner::StimulusChoice& c) {
   Json line = Json::object();
   line["trial"] = trial;
   line["next"] = named(q.spec().stimuli, c.stimulus);
@@ -77,7 +77,7 @@ void print_next(int trial, const GridPosterior& q, const StimulusChoice& c) {
   std::cout << line.dump() << std::endl;
 }
 
-void print_final(const GridPosterior& q) {
+void print_final(const planner::GridPosterior& q) {
   const auto& params = q.spec().parameters;
   std::vector<double> mean, sd;
   for (std::size_t i = 0; i < params.size(); ++i) {
@@ -127,28 +127,28 @@ int run_quest(const std::string& file) {
     return kExitBadInput;
   }
   const QuestSpec spec = std::move(parsed).value();
-  auto function = make_psychometric(spec.function);
+  auto function = planner::make_psychometric(spec.function);
   if (!function.ok()) {
     std::cerr << "catra quest: " << file << ": function: " << function.error().message << " (one of "
-              << join_names(psychometric_names()) << ")\n";
+              << join_names(planner::psychometric_names()) << ")\n";
     return kExitBadInput;
   }
-  const PsychometricFunction& f = *function.value();
+  const planner::PsychometricFunction& f = *function.value();
   if (static_cast<int>(spec.grid.outcomes.size()) != f.outcome_count()) {
     std::cerr << "catra quest: " << file << ": outcomes: " << spec.function << " has " << f.outcome_count()
               << " outcomes (the first is p(first), the second its complement); the spec lists "
               << spec.grid.outcomes.size() << "\n";
     return kExitBadInput;
   }
-  auto created = GridPosterior::create(f, spec.grid);
+  auto created = planner::GridPosterior::create(f, spec.grid);
   if (!created.ok()) {
     std::cerr << "catra quest: " << file << ": " << created.error().message << "\n";
     return kExitBadInput;
   }
-  GridPosterior& q = created.value();
-  const std::unique_ptr<StoppingRule> stop = stopping_rule(spec);
+  planner::GridPosterior& q = created.value();
+  const std::unique_ptr<planner::StoppingRule> stop = stopping_rule(spec);
   if (stop) {
-    if (planner::Status s = stop->check(q); !s.ok()) {
+    if (Status s = stop->check(q); !s.ok()) {
       std::cerr << "catra quest: " << file << ": stop: " << s.error().message << "\n";
       return kExitBadInput;
     }
@@ -164,7 +164,7 @@ int run_quest(const std::string& file) {
         print_stop(*why);
         return kExitOk;
       }
-      const StimulusChoice c = q.next();
+      const planner::StimulusChoice c = q.next();
       print_next(static_cast<int>(i) + 1, q, c);
       if (auto s = q.update(c.stimulus, spec.responses[i]); !s.ok()) {
         std::cerr << "catra quest: " << file << ": responses[" << i << "]: " << s.error().message << "\n";
@@ -182,7 +182,7 @@ int run_quest(const std::string& file) {
       print_stop(*why);
       return kExitOk;
     }
-    const StimulusChoice c = q.next();
+    const planner::StimulusChoice c = q.next();
     print_next(trial, q, c);
     std::string line;
     for (;;) {

@@ -79,9 +79,9 @@ std::vector<double> expand_values(const Json& j, const std::string& key) {
   return v;
 }
 
-std::vector<GridDimension> dimensions(const Json& j, const std::string& key) {
+std::vector<planner::GridDimension> dimensions(const Json& j, const std::string& key) {
   if (!j.is_object() || j.empty()) throw SpecError{key + ": must be an object of name: value or [values]"};
-  std::vector<GridDimension> dims;
+  std::vector<planner::GridDimension> dims;
   for (auto it = j.begin(); it != j.end(); ++it)
     dims.push_back({it.key(), expand_values(it.value(), key + "." + it.key())});
   return dims;
@@ -103,13 +103,13 @@ int positive_int(const Json& j, const std::string& key) {
   return j.get<int>();
 }
 
-std::optional<std::size_t> find_dimension(const std::vector<GridDimension>& dims, const std::string& name) {
+std::optional<std::size_t> find_dimension(const std::vector<planner::GridDimension>& dims, const std::string& name) {
   for (std::size_t i = 0; i < dims.size(); ++i)
     if (dims[i].name == name) return i;
   return std::nullopt;
 }
 
-std::string dimension_names(const std::vector<GridDimension>& dims) {
+std::string dimension_names(const std::vector<planner::GridDimension>& dims) {
   std::vector<std::string> n;
   for (const auto& d : dims) n.push_back(d.name);
   return join_names(n);
@@ -126,7 +126,7 @@ QuestSpec parse_spec_or_throw(const Json& j) {
     if (!j.contains(required)) throw SpecError{std::string(required) + ": missing (required)"};
 
   QuestSpec s;
-  if (!j["function"].is_string()) throw SpecError{"function: must be a string (one of " + join_names(psychometric_names()) + ")"};
+  if (!j["function"].is_string()) throw SpecError{"function: must be a string (one of " + join_names(planner::psychometric_names()) + ")"};
   s.function = j["function"].get<std::string>();
   s.grid.stimuli = dimensions(j["stimulus"], "stimulus");
   s.grid.parameters = dimensions(j["parameters"], "parameters");
@@ -209,11 +209,11 @@ std::string join_names(const std::vector<std::string>& names, const std::string&
 }
 
 
-planner::Result<QuestSpec> parse_quest_spec(const Json& j) {
+Result<QuestSpec> parse_quest_spec(const Json& j) {
   try {
     return parse_spec_or_throw(j);
   } catch (const SpecError& e) {
-    return planner::Error{e.message};
+    return Error{e.message};
   }
 }
 

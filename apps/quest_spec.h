@@ -11,13 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/grid_posterior.h"
-#include "planner/planner_error.h"
+#include "engine/base/error.h"
 
 namespace catra {
 
 struct QuestSpec {
   std::string function;
-  GridSpec grid;
+  planner::GridSpec grid;
   std::vector<std::string> responses;
   bool has_responses = false;
   std::optional<int> stop_responses;
@@ -27,7 +27,7 @@ struct QuestSpec {
 
 // The spec, or an Error whose message names the key and the rule (the caller
 // prefixes the file).
-planner::Result<QuestSpec> parse_quest_spec(const nlohmann::ordered_json& j);
+Result<QuestSpec> parse_quest_spec(const nlohmann::ordered_json& j);
 
 // Names joined with `sep`, for messages.
 std::string join_names(const std::vector<std::string>& names, const std::string& sep = ", ");

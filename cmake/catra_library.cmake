@@ -14,14 +14,30 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   list(APPEND CATRA_WARNINGS -Wno-restrict)
 endif()
 
-function(catra_library name folder)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+# The include root of target NAME: <build>/include_roots/NAME/FOLDER -> FOLDER.
+function(catra_include_root name folder out_var)
   set(root "${CMAKE_BINARY_DIR}/include_roots/${name}")
   get_filename_component(link_parent "${root}/${folder}" DIRECTORY)
   file(MAKE_DIRECTORY "${link_parent}")
   if(NOT EXISTS "${root}/${folder}")
     file(CREATE_LINK "${CMAKE_SOURCE_DIR}/${folder}" "${root}/${folder}" SYMBOLIC)
   endif()
+  set(${out_var} "${root}" PARENT_SCOPE)
+endfunction()
+
+# A folder of headers only (engine/base/): an INTERFACE target with the same
+# kind of include root.
+function(catra_header_library name folder)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  catra_include_root(${name} ${folder} root)
+  add_library(${name} INTERFACE)
+  target_include_directories(${name} INTERFACE "${root}")
+  target_link_libraries(${name} INTERFACE ${ARG_DEPS})
+endfunction()
+
+function(catra_library name folder)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  catra_include_root(${name} ${folder} root)
   add_library(${name} STATIC ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC "${root}")
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})

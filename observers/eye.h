@@ -11,7 +11,7 @@
 
 #include <glm/vec2.hpp>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 
 namespace catra {
 

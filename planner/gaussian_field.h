@@ -75,7 +75,8 @@ class GaussianField {
   // Takes one answer; returns its log normaliser log P(y | answers so far).
   double update(const BinaryObservation& obs, Update method = Update::kQuadrature);
 
-  // Linearised predictive for a question (the outcome in `obs` is ignored).
+  // The predictive of a question by the coarse quadrature over u (not a
+  // linearisation; the outcome in `obs` is ignored).
   Prediction predict(const BinaryObservation& obs) const;
 
   const Eigen::VectorXd& mean() const { return mean_; }

@@ -8,14 +8,8 @@
 #include <numeric>
 #include <set>
 
-namespace catra {
+namespace catra::planner {
 namespace {
-
-// A precondition of the caller (not of input data). Failing it is a bug.
-[[noreturn]] void precondition_failed(const std::string& what) {
-  std::fprintf(stderr, "catra: internal error: planner precondition failed: %s\n", what.c_str());
-  std::abort();
-}
 
 std::string fmt(double v) {
   char buf[64];
@@ -52,7 +46,7 @@ std::string describe_values(const std::vector<double>& values) {
 // Matches the declared dimensions to the function's names: order[i] is the
 // function's index of declared dimension i. `what` is "parameter" or
 // "stimulus".
-planner::Result<std::vector<std::size_t>> match_dimensions(const std::vector<GridDimension>& dims,
+Result<std::vector<std::size_t>> match_dimensions(const std::vector<GridDimension>& dims,
                                                            const std::vector<std::string>& names,
                                                            const std::string& what) {
   std::vector<std::size_t> order;
@@ -60,18 +54,18 @@ planner::Result<std::vector<std::size_t>> match_dimensions(const std::vector<Gri
   for (const GridDimension& d : dims) {
     const auto it = std::find(names.begin(), names.end(), d.name);
     if (it == names.end())
-      return planner::Error{"unknown " + what + " '" + d.name + "' (the function's " + what +
+      return Error{"unknown " + what + " '" + d.name + "' (the function's " + what +
                             " names are: " + join(names) + ")"};
     const auto j = static_cast<std::size_t>(it - names.begin());
-    if (seen[j]) return planner::Error{what + " '" + d.name + "' is given twice"};
+    if (seen[j]) return Error{what + " '" + d.name + "' is given twice"};
     seen[j] = true;
-    if (d.values.empty()) return planner::Error{what + " '" + d.name + "' has an empty value list"};
+    if (d.values.empty()) return Error{what + " '" + d.name + "' has an empty value list"};
     for (double v : d.values)
-      if (!std::isfinite(v)) return planner::Error{what + " '" + d.name + "' has a non-finite value " + fmt(v)};
+      if (!std::isfinite(v)) return Error{what + " '" + d.name + "' has a non-finite value " + fmt(v)};
     order.push_back(j);
   }
   for (std::size_t j = 0; j < names.size(); ++j)
-    if (!seen[j]) return planner::Error{"missing " + what + " '" + names[j] + "': the grid must give it values (one value fixes it)"};
+    if (!seen[j]) return Error{"missing " + what + " '" + names[j] + "': the grid must give it values (one value fixes it)"};
   return order;
 }
 
@@ -89,17 +83,17 @@ std::size_t grid_size(const std::vector<GridDimension>& dims) {
 
 }  // namespace
 
-planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction& f, GridSpec spec) {
+Result<GridPosterior> GridPosterior::create(const PsychometricFunction& f, GridSpec spec) {
   GridPosterior g;
   const int k = f.outcome_count();
-  if (k < 1) return planner::Error{"the psychometric function has no outcomes"};
+  if (k < 1) return Error{"the psychometric function has no outcomes"};
   if (spec.outcomes.size() != static_cast<std::size_t>(k))
-    return planner::Error{"outcomes: " + std::to_string(spec.outcomes.size()) + " names given (" + join(spec.outcomes) +
+    return Error{"outcomes: " + std::to_string(spec.outcomes.size()) + " names given (" + join(spec.outcomes) +
                           ") but the psychometric function has " + std::to_string(k) + " outcomes"};
   {
     std::set<std::string> names;
     for (const std::string& o : spec.outcomes)
-      if (!names.insert(o).second) return planner::Error{"outcome '" + o + "' is named twice"};
+      if (!names.insert(o).second) return Error{"outcome '" + o + "' is named twice"};
   }
   auto porder = match_dimensions(spec.parameters, f.parameter_names(), "parameter");
   if (!porder.ok()) return porder.error();
@@ -113,28 +107,28 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
   g.param_strides_ = row_major_strides(spec.parameters);
   g.stimulus_strides_ = row_major_strides(spec.stimuli);
   if (g.n_params_ * g.n_stimuli_ * static_cast<std::size_t>(k) > (std::size_t{1} << 31))
-    return planner::Error{"grid too large: " + std::to_string(g.n_params_) + " parameter points x " +
+    return Error{"grid too large: " + std::to_string(g.n_params_) + " parameter points x " +
                           std::to_string(g.n_stimuli_) + " stimuli x " + std::to_string(k) + " outcomes"};
 
   // Prior: product of per-dimension weights, normalised.
   g.posterior_.assign(g.n_params_, 1.0);
   if (!spec.prior.empty()) {
     if (spec.prior.size() != np)
-      return planner::Error{"prior: " + std::to_string(spec.prior.size()) + " weight vectors given but there are " +
+      return Error{"prior: " + std::to_string(spec.prior.size()) + " weight vectors given but there are " +
                             std::to_string(np) + " parameter dimensions (one per parameter, declared order)"};
     for (std::size_t i = 0; i < np; ++i) {
       const GridDimension& d = spec.parameters[i];
       const std::vector<double>& w = spec.prior[i];
       if (w.size() != d.values.size())
-        return planner::Error{"prior for parameter '" + d.name + "': " + std::to_string(w.size()) +
+        return Error{"prior for parameter '" + d.name + "': " + std::to_string(w.size()) +
                               " weights but the parameter has " + std::to_string(d.values.size()) + " values"};
       double sum = 0.0;
       for (double x : w) {
         if (!std::isfinite(x) || x < 0.0)
-          return planner::Error{"prior for parameter '" + d.name + "': weight " + fmt(x) + " is not a finite value >= 0"};
+          return Error{"prior for parameter '" + d.name + "': weight " + fmt(x) + " is not a finite value >= 0"};
         sum += x;
       }
-      if (!(sum > 0.0)) return planner::Error{"prior for parameter '" + d.name + "': weights must have a positive sum"};
+      if (!(sum > 0.0)) return Error{"prior for parameter '" + d.name + "': weights must have a positive sum"};
     }
     for (std::size_t n = 0; n < g.n_params_; ++n)
       for (std::size_t i = 0; i < np; ++i)
@@ -142,7 +136,7 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
   }
   {
     const double sum = std::accumulate(g.posterior_.begin(), g.posterior_.end(), 0.0);
-    if (!(sum > 0.0) || !std::isfinite(sum)) return planner::Error{"prior: the product of the weights has no mass"};
+    if (!(sum > 0.0) || !std::isfinite(sum)) return Error{"prior: the product of the weights has no mass"};
     for (double& p : g.posterior_) p /= sum;
     for (double& p : g.posterior_)
       if (p < kNegligible) p = 0.0;
@@ -155,13 +149,13 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
     std::size_t i = 0;
     while (i < np && spec.parameters[i].name != m) ++i;
     if (i == np)
-      return planner::Error{"marginalise: unknown parameter '" + m + "' (parameters: " + join(f.parameter_names()) + ")"};
-    if (marginalised[i]) return planner::Error{"marginalise: parameter '" + m + "' is named twice"};
+      return Error{"marginalise: unknown parameter '" + m + "' (parameters: " + join(f.parameter_names()) + ")"};
+    if (marginalised[i]) return Error{"marginalise: parameter '" + m + "' is named twice"};
     marginalised[i] = true;
   }
   if (!spec.marginalise.empty()) {
     if (std::all_of(marginalised.begin(), marginalised.end(), [](bool b) { return b; }))
-      return planner::Error{"marginalise: every parameter is marginalised, so no entropy is left to reduce"};
+      return Error{"marginalise: every parameter is marginalised, so no entropy is left to reduce"};
     g.kept_index_.resize(g.n_params_);
     g.n_kept_ = 1;
     for (std::size_t i = 0; i < np; ++i)
@@ -196,13 +190,13 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
           std::string where;
           for (std::size_t i = 0; i < np; ++i) where += (where.empty() ? "" : ", ") + f.parameter_names()[i] + " = " + fmt(theta[i]);
           for (std::size_t i = 0; i < ns; ++i) where += ", " + f.stimulus_names()[i] + " = " + fmt(x[i]);
-          return planner::Error{"the psychometric function gives probability " + fmt(p[o]) + " for outcome '" +
+          return Error{"the psychometric function gives probability " + fmt(p[o]) + " for outcome '" +
                                 spec.outcomes[o] + "' at " + where + " (must be in [0, 1])"};
         }
         sum += p[o];
       }
       if (std::abs(sum - 1.0) > 1e-6)
-        return planner::Error{"the psychometric function's outcome probabilities sum to " + fmt(sum) + ", not 1"};
+        return Error{"the psychometric function's outcome probabilities sum to " + fmt(sum) + ", not 1"};
       for (std::size_t o = 0; o < nk; ++o) {
         const std::size_t at = (s * nk + o) * g.n_params_ + n;
         if (p[o] < kNegligible) p[o] = 0.0;
@@ -221,8 +215,8 @@ planner::Result<GridPosterior> GridPosterior::create(const PsychometricFunction&
   return g;
 }
 
-planner::Result<GridPosterior> GridPosterior::create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec) {
-  if (!f) return planner::Error{"no psychometric function"};
+Result<GridPosterior> GridPosterior::create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec) {
+  if (!f) return Error{"no psychometric function"};
   auto g = create(*f, std::move(spec));
   if (!g.ok()) return g.error();
   GridPosterior out = std::move(g).value();
@@ -230,11 +224,11 @@ planner::Result<GridPosterior> GridPosterior::create(std::shared_ptr<const Psych
   return out;
 }
 
-planner::Result<std::size_t> GridPosterior::stimulus_index_of(const std::vector<double>& stimulus) const {
+Result<std::size_t> GridPosterior::stimulus_index_of(const std::vector<double>& stimulus) const {
   if (stimulus.size() != spec_.stimuli.size()) {
     std::vector<std::string> names;
     for (const GridDimension& d : spec_.stimuli) names.push_back(d.name);
-    return planner::Error{"stimulus has " + std::to_string(stimulus.size()) + " values but the grid has " +
+    return Error{"stimulus has " + std::to_string(stimulus.size()) + " values but the grid has " +
                           std::to_string(spec_.stimuli.size()) + " stimulus dimensions (" + join(names) + ")"};
   }
   std::size_t index = 0;
@@ -243,16 +237,16 @@ planner::Result<std::size_t> GridPosterior::stimulus_index_of(const std::vector<
     std::size_t j = 0;
     while (j < vals.size() && !near_grid_value(stimulus[i], vals[j])) ++j;
     if (j == vals.size())
-      return planner::Error{"stimulus " + spec_.stimuli[i].name + " = " + fmt(stimulus[i]) +
+      return Error{"stimulus " + spec_.stimuli[i].name + " = " + fmt(stimulus[i]) +
                             " is not on the grid (" + describe_values(vals) + ")"};
     index += j * stimulus_strides_[i];
   }
   return index;
 }
 
-planner::Status GridPosterior::update(const std::vector<double>& stimulus, int outcome) {
+Status GridPosterior::update(const std::vector<double>& stimulus, int outcome) {
   if (outcome < 0 || outcome >= k_outcomes_)
-    return planner::Error{"outcome " + std::to_string(outcome) + " is out of range (0.." + std::to_string(k_outcomes_ - 1) +
+    return Error{"outcome " + std::to_string(outcome) + " is out of range (0.." + std::to_string(k_outcomes_ - 1) +
                           ": " + join(spec_.outcomes) + ")"};
   const auto s = stimulus_index_of(stimulus);
   std::vector<double> row;
@@ -272,7 +266,7 @@ planner::Status GridPosterior::update(const std::vector<double>& stimulus, int o
       function_->probabilities(theta.data(), x.data(), p.data());
       const double v = p[static_cast<std::size_t>(outcome)];
       if (!std::isfinite(v) || v < 0.0 || v > 1.0)
-        return planner::Error{"the psychometric function gives probability " + fmt(v) + " off the grid"};
+        return Error{"the psychometric function gives probability " + fmt(v) + " off the grid"};
       row[n] = v < kNegligible ? 0.0 : v;
     }
     l = row.data();
@@ -280,21 +274,21 @@ planner::Status GridPosterior::update(const std::vector<double>& stimulus, int o
   double mass = 0.0;
   for (std::size_t n = 0; n < n_params_; ++n) mass += posterior_[n] * l[n];
   if (!(mass > 0.0))
-    return planner::Error{"outcome '" + spec_.outcomes[static_cast<std::size_t>(outcome)] +
+    return Error{"outcome '" + spec_.outcomes[static_cast<std::size_t>(outcome)] +
                           "' has probability 0 at every parameter point the posterior allows, at this stimulus"};
   apply_row(l, outcome);
   return {};
 }
 
-planner::Status GridPosterior::update(const std::vector<double>& stimulus, const std::string& outcome) {
+Status GridPosterior::update(const std::vector<double>& stimulus, const std::string& outcome) {
   const auto k = outcome_index(outcome);
-  if (!k) return planner::Error{"unknown outcome '" + outcome + "' (outcomes: " + join(spec_.outcomes) + ")"};
+  if (!k) return Error{"unknown outcome '" + outcome + "' (outcomes: " + join(spec_.outcomes) + ")"};
   return update(stimulus, static_cast<int>(*k));
 }
 
 void GridPosterior::update_index(std::size_t stimulus_index, int outcome) {
-  if (stimulus_index >= n_stimuli_) precondition_failed("update_index: stimulus index out of range");
-  if (outcome < 0 || outcome >= k_outcomes_) precondition_failed("update_index: outcome out of range");
+  CATRA_CHECK(stimulus_index < n_stimuli_, "update_index: stimulus index out of range");
+  CATRA_CHECK(outcome >= 0 && outcome < k_outcomes_, "update_index: outcome out of range");
   apply_row(likelihood_row(stimulus_index, outcome), outcome);
 }
 
@@ -389,7 +383,7 @@ StimulusChoice GridPosterior::next() const {
 }
 
 std::vector<double> GridPosterior::stimulus_at(std::size_t s) const {
-  if (s >= n_stimuli_) precondition_failed("stimulus_at: stimulus index out of range");
+  CATRA_CHECK(s < n_stimuli_, "stimulus_at: stimulus index out of range");
   std::vector<double> x(spec_.stimuli.size());
   for (std::size_t i = 0; i < x.size(); ++i)
     x[i] = spec_.stimuli[i].values[(s / stimulus_strides_[i]) % spec_.stimuli[i].values.size()];
@@ -405,7 +399,7 @@ std::vector<double> GridPosterior::mode() const {
 }
 
 std::vector<double> GridPosterior::marginal(std::size_t i) const {
-  if (i >= spec_.parameters.size()) precondition_failed("parameter index out of range");
+  CATRA_CHECK(i < spec_.parameters.size(), "parameter index out of range");
   const std::size_t len = spec_.parameters[i].values.size();
   std::vector<double> m(len, 0.0);
   for (std::size_t n = 0; n < n_params_; ++n) m[(n / param_strides_[i]) % len] += posterior_[n];
@@ -486,4 +480,4 @@ std::optional<std::size_t> GridPosterior::outcome_index(const std::string& name)
   return std::nullopt;
 }
 
-}  // namespace catra
+}  // namespace catra::planner

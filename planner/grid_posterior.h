@@ -21,10 +21,10 @@
 #include <utility>
 #include <vector>
 
-#include "planner/planner_error.h"
+#include "engine/base/error.h"
 #include "planner/psychometric.h"
 
-namespace catra {
+namespace catra::planner {
 
 // One axis of a grid. A single value fixes the quantity.
 struct GridDimension {
@@ -66,12 +66,12 @@ class GridPosterior {
  public:
   // Validates the spec against the function and builds the likelihood table.
   // Errors name the dimension, parameter or value and the rule broken.
-  static planner::Result<GridPosterior> create(const PsychometricFunction& f, GridSpec spec);
+  static Result<GridPosterior> create(const PsychometricFunction& f, GridSpec spec);
   // As above, keeping the function: update() then also takes stimuli off the
   // grid (a display can only show what its pixels and codes allow, and the
   // posterior must learn from what was shown, not from what was asked),
   // evaluating the function at that stimulus for every parameter point.
-  static planner::Result<GridPosterior> create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec);
+  static Result<GridPosterior> create(std::shared_ptr<const PsychometricFunction> f, GridSpec spec);
 
   const GridSpec& spec() const { return spec_; }
   std::size_t parameter_points() const { return n_params_; }
@@ -85,8 +85,8 @@ class GridPosterior {
   // the grid (such a stimulus is never a candidate of next()); an outcome of probability 0
   // at every point of the posterior's support is an Error too. On error the
   // posterior is unchanged.
-  planner::Status update(const std::vector<double>& stimulus, int outcome);
-  planner::Status update(const std::vector<double>& stimulus, const std::string& outcome);
+  Status update(const std::vector<double>& stimulus, int outcome);
+  Status update(const std::vector<double>& stimulus, const std::string& outcome);
   // As update() for a grid index. Preconditions (a bug if broken, abort):
   // stimulus_index < stimulus_points(), 0 <= outcome < outcome_count(). An
   // outcome impossible everywhere leaves the posterior as it was.
@@ -129,7 +129,7 @@ class GridPosterior {
  private:
   GridPosterior() = default;
   // Row-major index of a stimulus, or an Error naming the off-grid value.
-  planner::Result<std::size_t> stimulus_index_of(const std::vector<double>& stimulus) const;
+  Result<std::size_t> stimulus_index_of(const std::vector<double>& stimulus) const;
   void compute_expected_entropies() const;
   // Multiplies the posterior by one likelihood row (P(outcome | point) for
   // every parameter point) and renormalises.
@@ -180,7 +180,7 @@ class StoppingRule {
   virtual std::optional<std::string> should_stop(const GridPosterior& p) const = 0;
   // Whether the rule fits this posterior (e.g. names known parameters).
   // Check it at the edge; should_stop on a posterior that fails it aborts.
-  virtual planner::Status check(const GridPosterior& /*p*/) const { return {}; }
+  virtual Status check(const GridPosterior& /*p*/) const { return {}; }
 };
 
 // Stops once responses() >= n: "response budget of N reached".
@@ -195,4 +195,4 @@ std::unique_ptr<StoppingRule> stop_when_any(std::vector<std::unique_ptr<Stopping
 // Stops when all rules stop, with their reasons joined by "; ". None: never.
 std::unique_ptr<StoppingRule> stop_when_all(std::vector<std::unique_ptr<StoppingRule>> rules);
 
-}  // namespace catra
+}  // namespace catra::planner

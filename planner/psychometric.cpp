@@ -6,7 +6,7 @@
 
 #include <boost/math/special_functions/erf.hpp>
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 // Two outcomes: p[0] the first response, p[1] its complement.
@@ -108,12 +108,12 @@ std::vector<std::string> psychometric_names() {
   return names;
 }
 
-planner::Result<std::unique_ptr<PsychometricFunction>> make_psychometric(const std::string& name) {
+Result<std::unique_ptr<PsychometricFunction>> make_psychometric(const std::string& name) {
   for (const Entry& e : registry())
     if (name == e.name) return e.make();
   std::string known;
   for (const Entry& e : registry()) known += (known.empty() ? "" : ", ") + std::string(e.name);
-  return planner::Error{"unknown psychometric function '" + name + "' (known: " + known + ")"};
+  return Error{"unknown psychometric function '" + name + "' (known: " + known + ")"};
 }
 
-}  // namespace catra
+}  // namespace catra::planner

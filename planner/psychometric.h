@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "planner/planner_error.h"
+#include "engine/base/error.h"
 
-namespace catra {
+namespace catra::planner {
 
 class PsychometricFunction {
  public:
@@ -41,6 +41,6 @@ class PsychometricFunction {
 // The registry's names, in a stable order.
 std::vector<std::string> psychometric_names();
 // The built-in function of that name, or an Error listing the known names.
-planner::Result<std::unique_ptr<PsychometricFunction>> make_psychometric(const std::string& name);
+Result<std::unique_ptr<PsychometricFunction>> make_psychometric(const std::string& name);
 
-}  // namespace catra
+}  // namespace catra::planner

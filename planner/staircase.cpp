@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace catra {
+namespace catra::planner {
 
 Staircase::Staircase(StaircaseOptions options)
     : o_(options), value_(std::clamp(options.start, options.lower, options.upper)), step_(options.initial_step) {}
@@ -55,4 +55,4 @@ double Staircase::standard_error() const {
   return se;
 }
 
-}  // namespace catra
+}  // namespace catra::planner

@@ -12,7 +12,7 @@
 
 #include <vector>
 
-namespace catra {
+namespace catra::planner {
 
 struct StaircaseOptions {
   double start = 0.0;
@@ -55,4 +55,4 @@ class Staircase {
   std::vector<double> shown_;
 };
 
-}  // namespace catra
+}  // namespace catra::planner

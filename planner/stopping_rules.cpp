@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 std::string fmt(double v) {
@@ -27,10 +27,10 @@ class AfterResponses final : public StoppingRule {
 class TargetSd final : public StoppingRule {
  public:
   explicit TargetSd(std::vector<std::pair<std::string, double>> targets) : targets_(std::move(targets)) {}
-  planner::Status check(const GridPosterior& p) const override {
+  Status check(const GridPosterior& p) const override {
     for (const auto& [name, target] : targets_)
       if (!p.parameter_index(name))
-        return planner::Error{"target SD names unknown parameter '" + name + "'"};
+        return Error{"target SD names unknown parameter '" + name + "'"};
     return {};
   }
   std::optional<std::string> should_stop(const GridPosterior& p) const override {
@@ -38,11 +38,7 @@ class TargetSd final : public StoppingRule {
     std::string reason;
     for (const auto& [name, target] : targets_) {
       const auto i = p.parameter_index(name);
-      if (!i) {
-        std::fprintf(stderr, "catra: internal error: target SD names unknown parameter '%s' (call check() first)\n",
-                     name.c_str());
-        std::abort();
-      }
+      CATRA_CHECK(i.has_value(), "target SD names unknown parameter '" + name + "' (call check() first)");
       const double sd = p.sd(*i);
       if (!(sd <= target)) return std::nullopt;
       reason += (reason.empty() ? "" : ", ") + ("SD of " + name + " " + fmt(sd) + " <= " + fmt(target));
@@ -74,9 +70,9 @@ class MinOutcomes final : public StoppingRule {
 class Combined final : public StoppingRule {
  public:
   Combined(std::vector<std::unique_ptr<StoppingRule>> rules, bool all) : rules_(std::move(rules)), all_(all) {}
-  planner::Status check(const GridPosterior& p) const override {
+  Status check(const GridPosterior& p) const override {
     for (const auto& r : rules_) {
-      planner::Status s = r->check(p);
+      Status s = r->check(p);
       if (!s.ok()) return s;
     }
     return {};
@@ -113,4 +109,4 @@ std::unique_ptr<StoppingRule> stop_when_all(std::vector<std::unique_ptr<Stopping
   return std::make_unique<Combined>(std::move(rules), true);
 }
 
-}  // namespace catra
+}  // namespace catra::planner

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "engine/core/config_table.h"
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 #include "observers/eye.h"
 
 namespace catra {

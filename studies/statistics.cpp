@@ -10,7 +10,7 @@
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/statistics/univariate_statistics.hpp>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 
 namespace catra {
 

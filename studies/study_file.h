@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 #include "engine/procedures/strategy.h"
 #include "studies/cohort.h"
 

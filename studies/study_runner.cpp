@@ -21,7 +21,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/core/atomic_file.h"
 #include "engine/core/rng.h"
 #include "engine/maps/score.h"

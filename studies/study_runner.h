@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 #include "engine/core/map_set.h"
 #include "engine/session/folder_lock.h"
 #include "studies/cohort.h"

@@ -1,18 +1,66 @@
-# All GoogleTest files under tests/ (mirroring the source tree) build into one
-# executable; ctest sees each test by name.
+# One GoogleTest executable per layer (docs/architecture.md, "Tests"), each
+# built from that layer's test folder and linking only the targets it tests,
+# so it sees only their include roots: tests/planner/ sees planner/ and
+# engine/base/ and nothing else. ctest labels each test with its layer
+# (`ctest -L planner`) and the long ones listed in slow_tests.txt with `slow`.
 include(GoogleTest)
-file(GLOB_RECURSE CATRA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(catra_tests ${CATRA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
-target_include_directories(catra_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(catra_tests PRIVATE
-  catra_engine_session catra_engine_maps catra_engine_procedures catra_observers catra_display catra_planner
-  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json SQLite::SQLite3 GTest::gtest_main)
-target_compile_options(catra_tests PRIVATE ${CATRA_WARNINGS})
-target_compile_definitions(catra_tests PRIVATE
+
+# Helpers shared by the tests above the planner (temporary folders, running the
+# catra binary, the example eyes). Its include root holds tests/.
+catra_library(catra_test_support tests
+  SOURCES test_support.cpp
+  DEPS catra_base GTest::gtest)
+target_compile_definitions(catra_test_support PUBLIC
   CATRA_BINARY="$<TARGET_FILE:catra>"
-  CATRA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-add_dependencies(catra_tests catra)
-gtest_discover_tests(catra_tests DISCOVERY_TIMEOUT 60)
+  CATRA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  CATRA_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs")
+add_dependencies(catra_test_support catra)
+
+# catra_test_executable(LAYER DIRS folder... DEPS target...)
+function(catra_test_executable layer)
+  cmake_parse_arguments(ARG "" "" "DIRS;DEPS" ${ARGN})
+  set(sources)
+  foreach(dir IN LISTS ARG_DIRS)
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+    list(APPEND sources ${found})
+  endforeach()
+  set(exe catra_${layer}_tests)
+  add_executable(${exe} ${sources})
+  target_link_libraries(${exe} PRIVATE ${ARG_DEPS} GTest::gtest_main)
+  target_compile_options(${exe} PRIVATE ${CATRA_WARNINGS})
+  gtest_discover_tests(${exe} PROPERTIES LABELS ${layer} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+catra_test_executable(planner DIRS planner DEPS catra_planner)
+catra_test_executable(engine DIRS engine
+  DEPS catra_engine_session catra_engine_maps catra_engine_procedures catra_observers
+       catra_display_layout catra_test_support OpenImageIO::OpenImageIO SQLite::SQLite3
+       nlohmann_json::nlohmann_json)
+catra_test_executable(observers DIRS observers DEPS catra_observers catra_test_support OpenImageIO::OpenImageIO)
+catra_test_executable(display DIRS display
+  DEPS catra_display_layout catra_display_presenters catra_display_calibration
+       catra_engine_session catra_observers catra_test_support
+       OpenImageIO::OpenImageIO SQLite::SQLite3 nlohmann_json::nlohmann_json)
+catra_test_executable(studies DIRS studies DEPS catra_studies catra_test_support)
+catra_test_executable(apps DIRS apps
+  DEPS catra_display_layout catra_engine_session catra_test_support
+       OpenImageIO::OpenImageIO SQLite::SQLite3 nlohmann_json::nlohmann_json)
+
+# The label `slow` for the tests of slow_tests.txt. ctest reads this file after
+# the discovered tests' own (TEST_INCLUDE_FILES run in order), so the tests
+# exist when it sets their labels. (gtest_discover_tests cannot pass a list of
+# labels through to the tests it discovers, and set_property(TEST) does not
+# work in ctest's scripts; set_tests_properties does.)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.txt catra_slow_tests REGEX "^[a-z]+ [A-Za-z]")
+set(catra_slow_script "")
+foreach(line IN LISTS catra_slow_tests)
+  string(REPLACE " " ";" fields "${line}")
+  list(GET fields 0 layer)
+  list(GET fields 1 name)
+  string(APPEND catra_slow_script "set_tests_properties([==[${name}]==] PROPERTIES LABELS \"${layer};slow\")\n")
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake "${catra_slow_script}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake)
 
 # An independent implementation of the truth maps, written from the spec
 # alone in Python, against `catra truth` on random eyes.
@@ -22,25 +70,30 @@ if(Python3_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent/compare_truth.py
                    --catra $<TARGET_FILE:catra> --seed 20261214 --count 10
                    --work ${CMAKE_CURRENT_BINARY_DIR}/independent_work)
+  set_tests_properties(independent_truth_reference PROPERTIES LABELS "observers;slow")
+  # The README and docs/ link only into the repository.
+  add_test(NAME Docs.LinksStayInTheRepository
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(Docs.LinksStayInTheRepository PROPERTIES LABELS docs)
 endif()
 
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)
-target_link_libraries(catra_bench PRIVATE catra_studies catra_engine_session catra_observers catra_display benchmark::benchmark)
+target_link_libraries(catra_bench PRIVATE catra_studies catra_engine_session catra_observers catra_display_layout benchmark::benchmark)
 target_compile_options(catra_bench PRIVATE ${CATRA_WARNINGS})
-target_link_libraries(catra_tests PRIVATE catra_studies)
 add_executable(catra_quest_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/quest_bench.cpp)
 target_link_libraries(catra_quest_bench PRIVATE catra_planner benchmark::benchmark)
 target_compile_options(catra_quest_bench PRIVATE ${CATRA_WARNINGS})
 
 # The bayes planner's time per question (issue 5: p95 goals per lattice).
 add_executable(catra_bayes_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bayes_bench.cpp)
-target_link_libraries(catra_bayes_bench PRIVATE catra_engine_procedures catra_observers catra_display benchmark::benchmark)
+target_link_libraries(catra_bayes_bench PRIVATE catra_engine_procedures catra_observers catra_display_layout benchmark::benchmark)
 target_compile_definitions(catra_bayes_bench PRIVATE CATRA_EYES_DIR="${CMAKE_SOURCE_DIR}/tests/golden/eyes")
 target_compile_options(catra_bayes_bench PRIVATE ${CATRA_WARNINGS})
 
 # The display layer per stimulus: shown (direct mode), frames, decode, offscreen GL.
 add_executable(catra_display_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/display_bench.cpp)
-target_link_libraries(catra_display_bench PRIVATE catra_display benchmark::benchmark)
+target_link_libraries(catra_display_bench PRIVATE catra_display_layout catra_display_presenters benchmark::benchmark)
 target_compile_options(catra_display_bench PRIVATE ${CATRA_WARNINGS})
 add_subdirectory(fuzz)
+add_subdirectory(layering)

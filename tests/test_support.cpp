@@ -94,4 +94,28 @@ bool contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
 }
 
+std::string docs_page(const std::string& page) { return read_text(std::string(CATRA_DOCS_DIR) + "/" + page); }
+
+std::vector<std::string> doc_examples(const std::string& page_text, const std::string& name) {
+  std::vector<std::string> blocks;
+  const std::string marker = "<!-- example: " + name + " -->";
+  std::size_t at = 0;
+  while ((at = page_text.find(marker, at)) != std::string::npos) {
+    at += marker.size();
+    // The marker's line ends; the next line opens the fence (```toml, ```json).
+    const std::size_t fence = page_text.find("\n```", at);
+    if (fence == std::string::npos || page_text.find_first_not_of(" \t\r", at) != fence) break;
+    const std::size_t body = page_text.find('\n', fence + 1);
+    const std::size_t close = page_text.find("\n```", body);
+    if (body == std::string::npos || close == std::string::npos) break;
+    blocks.push_back(page_text.substr(body + 1, close - body));
+    at = close + 4;
+  }
+  return blocks;
+}
+
+bool doc_names(const std::string& page_text, const std::string& key) {
+  return page_text.find("`" + key + "`") != std::string::npos;
+}
+
 }  // namespace catra::test

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace catra::test {
 
@@ -28,5 +29,13 @@ struct RunResult {
 RunResult run_catra(const std::string& args);
 // The same, with the working folder `cwd`.
 RunResult run_catra_in(const std::string& cwd, const std::string& args);
+
+// The reference pages (docs/): the text of docs/PAGE, e.g. "eye-file.md".
+std::string docs_page(const std::string& page);
+// The fenced code blocks of a page that each follow a line
+// `<!-- example: NAME -->` (the block's text, without its fences).
+std::vector<std::string> doc_examples(const std::string& page_text, const std::string& name);
+// Whether the page names `key` in backticks.
+bool doc_names(const std::string& page_text, const std::string& key);
 
 }  // namespace catra::test

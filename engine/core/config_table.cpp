@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <regex>
 #include <sstream>
 
 namespace catra {
@@ -22,6 +23,23 @@ Error ConfigTable::error(const std::string& key, const std::string& rule) const 
 bool ConfigTable::has(const std::string& key) const { return table_->contains(key); }
 
 namespace {
+// The recorder of this thread, if one is alive (tests only).
+thread_local KeyRecorder* current_recorder = nullptr;
+}  // namespace
+
+KeyRecorder::KeyRecorder() : outer_(current_recorder) { current_recorder = this; }
+KeyRecorder::~KeyRecorder() { current_recorder = outer_; }
+
+void ConfigTable::note_read(const std::string& key) {
+  read_.insert(key);
+  if (!current_recorder) return;
+  // "opacity[2].radii_mm" -> "opacity[].radii_mm": one name for every element.
+  static const std::regex element_index(R"(\[[0-9]+\])");
+  const std::string name = std::regex_replace(key_path(key), element_index, "[]");
+  for (KeyRecorder* r = current_recorder; r; r = r->outer_) r->keys_.insert(name);
+}
+
+namespace {
 std::optional<double> as_number(const toml::node& node) {
   if (auto v = node.value<double>(); v && (node.is_floating_point() || node.is_integer())) return *v;
   return std::nullopt;
@@ -29,7 +47,7 @@ std::optional<double> as_number(const toml::node& node) {
 }  // namespace
 
 Result<std::optional<double>> ConfigTable::number(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<double>{};
   auto v = as_number(*node);
@@ -38,7 +56,7 @@ Result<std::optional<double>> ConfigTable::number(const std::string& key) {
 }
 
 Result<std::optional<int>> ConfigTable::integer(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<int>{};
   if (!node->is_integer()) return error(key, "must be an integer");
@@ -50,7 +68,7 @@ Result<std::optional<int>> ConfigTable::integer(const std::string& key) {
 }
 
 Result<std::optional<std::string>> ConfigTable::string(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<std::string>{};
   if (!node->is_string()) return error(key, "must be a string");
@@ -58,7 +76,7 @@ Result<std::optional<std::string>> ConfigTable::string(const std::string& key) {
 }
 
 Result<std::optional<std::array<double, 2>>> ConfigTable::pair(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<std::array<double, 2>>{};
   const toml::array* arr = node->as_array();
@@ -74,7 +92,7 @@ Result<std::optional<std::array<double, 2>>> ConfigTable::pair(const std::string
 }
 
 Result<std::optional<std::vector<std::array<double, 2>>>> ConfigTable::points(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<std::vector<std::array<double, 2>>>{};
   const toml::array* arr = node->as_array();
@@ -93,7 +111,7 @@ Result<std::optional<std::vector<std::array<double, 2>>>> ConfigTable::points(co
 }
 
 Result<std::optional<std::vector<std::string>>> ConfigTable::strings(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<std::vector<std::string>>{};
   const toml::array* arr = node->as_array();
@@ -107,7 +125,7 @@ Result<std::optional<std::vector<std::string>>> ConfigTable::strings(const std::
 }
 
 Result<std::optional<std::vector<double>>> ConfigTable::numbers(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<std::vector<double>>{};
   const toml::array* arr = node->as_array();
@@ -123,7 +141,7 @@ Result<std::optional<std::vector<double>>> ConfigTable::numbers(const std::strin
 }
 
 Result<std::optional<bool>> ConfigTable::boolean(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<bool>{};
   if (!node->is_boolean()) return error(key, "must be true or false");
@@ -131,7 +149,7 @@ Result<std::optional<bool>> ConfigTable::boolean(const std::string& key) {
 }
 
 Result<std::optional<ConfigTable>> ConfigTable::table(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   const toml::node* node = table_->get(key);
   if (!node) return std::optional<ConfigTable>{};
   if (!node->is_table()) return error(key, "must be a table");
@@ -139,7 +157,7 @@ Result<std::optional<ConfigTable>> ConfigTable::table(const std::string& key) {
 }
 
 Result<std::vector<ConfigTable>> ConfigTable::table_array(const std::string& key) {
-  read_.insert(key);
+  note_read(key);
   std::vector<ConfigTable> out;
   const toml::node* node = table_->get(key);
   if (!node) return out;

@@ -14,9 +14,27 @@
 
 #include <toml++/toml.h>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 
 namespace catra {
+
+// While one lives, every key any ConfigTable of this thread is asked for is
+// noted here by its full path, elements of arrays of tables as `[]`
+// (`opacity[].radii_mm`). The tests use it to check that the reference pages
+// in docs/ name every key a parser reads.
+class KeyRecorder {
+ public:
+  KeyRecorder();
+  ~KeyRecorder();
+  KeyRecorder(const KeyRecorder&) = delete;
+  KeyRecorder& operator=(const KeyRecorder&) = delete;
+  const std::set<std::string>& keys() const { return keys_; }
+
+ private:
+  friend class ConfigTable;
+  KeyRecorder* outer_;
+  std::set<std::string> keys_;
+};
 
 class ConfigTable {
  public:
@@ -53,6 +71,7 @@ class ConfigTable {
   std::string key_path(const std::string& key) const;
 
  private:
+  void note_read(const std::string& key);
   const toml::table* table_;
   std::string file_;
   std::string path_;

@@ -4,7 +4,7 @@
 #include <openssl/hmac.h>
 #include <openssl/rand.h>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 
 namespace catra {
 

@@ -3,7 +3,7 @@
 // person or a human at a keypad; the engine cannot tell them apart).
 #pragma once
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 #include "engine/core/stimulus.h"
 
 namespace catra {

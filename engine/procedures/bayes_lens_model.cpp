@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "engine/optics/geometry.h"
+#include "engine/procedures/map_assembly.h"
 
 namespace catra {
 
@@ -131,7 +132,7 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
     // periphery and declared e3-cortical's peripheral spokes absent.
     Eigen::VectorXd mean(M + 2);
     for (int a = 0; a < M; ++a) mean[a] = mu + (density ? 1.33 : sparse ? 0.6 : 0.05) * glm::dot(L.xy_mm[a], L.xy_mm[a]) / (R * R);
-    mean[M] = P::kRhoMean;
+    mean[M] = map_assembly::kStilesCrawfordRho;
     mean[M + 1] = P::kFadingThresholdMean;
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 2, M + 2);
     for (int a = 0; a < M; ++a) {
@@ -149,9 +150,9 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
   // H0: haze uniform on [0, crit); H2: a uniform cataract, uniform on
   // [crit, 0.95]; rho and theta normal with their population priors.
   const UniformLensModel ulm{P::kLapse, P::fading_sd(), P::weber()};
-  h0_.emplace(0.0, options.opacity_criterion, 10, P::kRhoMean, P::kRhoSd, P::kFadingThresholdMean,
+  h0_.emplace(0.0, options.opacity_criterion, 10, map_assembly::kStilesCrawfordRho, P::kRhoSd, P::kFadingThresholdMean,
               P::kFadingThresholdSd, ulm);
-  h2_.emplace(options.opacity_criterion, 0.95, 15, P::kRhoMean, P::kRhoSd, P::kFadingThresholdMean,
+  h2_.emplace(options.opacity_criterion, 0.95, 15, map_assembly::kStilesCrawfordRho, P::kRhoSd, P::kFadingThresholdMean,
               P::kFadingThresholdSd, ulm);
 }
 
@@ -214,21 +215,9 @@ LinearForm BayesLensModel::cell_form(Cell c) const {
   const NodeLattice& L = lattice_;
   const int stride = L.stride;
   LinearForm f;
-  const int i0 = static_cast<int>(std::floor(static_cast<double>(c.i) / stride)) * stride;
-  const int j0 = static_cast<int>(std::floor(static_cast<double>(c.j) / stride)) * stride;
-  const double fx = static_cast<double>(c.i - i0) / stride, fy = static_cast<double>(c.j - j0) / stride;
-  double total = 0.0;
-  for (int b = 0; b < 2; ++b) {
-    for (int a = 0; a < 2; ++a) {
-      const double w = (a ? fx : 1.0 - fx) * (b ? fy : 1.0 - fy);
-      auto it = L.index.find(Cell{i0 + a * stride, j0 + b * stride});
-      if (w > 1e-12 && it != L.index.end()) {
-        f.terms.emplace_back(it->second, w);
-        total += w;
-      }
-    }
-  }
-  if (total <= 1e-12) {
+  const auto corners = map_assembly::lattice_weights(c, stride, [&](Cell n) { return L.index.count(n) > 0; });
+  for (const auto& [corner, w] : corners) f.terms.emplace_back(L.index.at(corner), w);
+  if (f.terms.empty()) {
     // Outside the node lattice: the nearest node.
     int best = 0;
     double bd = std::numeric_limits<double>::infinity();
@@ -237,9 +226,7 @@ LinearForm BayesLensModel::cell_form(Cell c) const {
       if (d < bd) bd = d, best = n;
     }
     f.terms = {{best, 1.0}};
-    return f;
   }
-  for (auto& t : f.terms) t.second /= total;
   return f;
 }
 

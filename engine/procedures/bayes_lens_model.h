@@ -44,7 +44,7 @@ struct BayesPopulation {
   static constexpr double kFadingThresholdSd = 0.05;
   static double fading_sd() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
   static double weber() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
-  static constexpr double kRhoMean = 0.05;
+  // rho's mean is map_assembly::kStilesCrawfordRho.
   static constexpr double kRhoSd = 0.01;
 };
 

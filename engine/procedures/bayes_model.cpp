@@ -19,6 +19,7 @@
 #include "engine/optics/geometry.h"
 #include "engine/procedures/bayes_candidates.h"
 #include "engine/procedures/bayes_lens_model.h"
+#include "engine/procedures/map_assembly.h"
 #include "engine/procedures/bayes_miss_check.h"
 #include "engine/procedures/bayes_stopping.h"
 #include "planner/acquisition/look_ahead.h"
@@ -33,7 +34,6 @@ using planner::LinearForm;
 using planner::std_normal_cdf;
 
 constexpr double kResponseTimeS = 1.2;
-constexpr double kFoveaRadiusDeg = 2.5;
 // A QUEST+ trial of a PSF or contrast measurement takes about this share of
 // its parameter's variance (measured on the quest grids: 6-10 trials bring the
 // SD to a third).
@@ -182,7 +182,7 @@ void BayesModel::tell(const Trial& trial) {
     const int n = ++m.psf_trials[s.cell];
     // The width answers cannot settle beyond the fovea: a halo there keeps
     // its sigma at or past the fovea radius.
-    if (n >= 6 && it->second->sigma_deg().mean >= 0.8 * kFoveaRadiusDeg) m.halo_wide.insert(s.cell);
+    if (n >= 6 && map_assembly::halo_wider_than_fovea(it->second->sigma_deg().mean)) m.halo_wide.insert(s.cell);
     return;
   }
   if (s.task == Task::kContrast) {
@@ -477,7 +477,7 @@ void BayesModel::fill(MapSet& out) const {
   const auto pr = model.hypothesis_probabilities();
   const auto h0 = model.h0().summary();
   const auto h2 = model.h2().summary();
-  const Estimate c0 = m.c0_trials > 0 ? m.c0->threshold() : Estimate{0.05, 0.05};
+  const Estimate c0 = m.c0_trials > 0 ? m.c0->threshold() : map_assembly::kUnmeasuredContrastReference;
   int opaque = 0;
   glm::dvec2 sum(0.0);
   for (const Cell& c : cells_within_radius(m.proto, model.pupil_radius_mm().mean)) {
@@ -518,19 +518,22 @@ void BayesModel::fill(MapSet& out) const {
         if (m.contrast_trials.count(pc) && d < bd && d <= 1.5 * pitch * stride) bd = d, con = meas.get();
       }
     }
-    Estimate beta{0.0, 0.05}, sigma{0.0, 0.5};
+    Estimate beta = map_assembly::kClearBeta, sigma = map_assembly::kClearSigmaDeg;
     if (is_opaque) {
-      beta = psf ? psf->beta() : Estimate{std::clamp(mean, 0.0, 1.0), 0.3};
-      sigma = psf ? psf->sigma_deg() : Estimate{1.0, 1.0};
-      if (con) beta = {std::clamp(1.0 - c0.mean / con->threshold().mean, 0.0, 1.0), 0.1};
+      beta = psf ? psf->beta() : Estimate{std::clamp(mean, 0.0, 1.0), map_assembly::kBetaFromAttenuationSd};
+      sigma = psf ? psf->sigma_deg() : map_assembly::kUnmatchedSigmaDeg;
+      if (con) {
+        beta = {map_assembly::beta_from_contrast_threshold(c0.mean, con->threshold().mean),
+                map_assembly::kBetaFromContrastSd};
+      }
     }
     Estimate contrast = c0;
     if (is_opaque) {
       if (con) {
         contrast = con->threshold();
       } else {
-        const double ct = beta.mean < 1.0 ? std::min(1.0, c0.mean / (1.0 - beta.mean)) : 1.0;
-        contrast = {ct, std::max(c0.sd, ct * 0.3)};
+        const double ct = map_assembly::contrast_threshold_through_halo(c0.mean, beta.mean);
+        contrast = {ct, std::max(c0.sd, ct * map_assembly::kPredictedContrastRelativeSd)};
       }
     }
     if (m.wants(MapKind::kPsf)) {
@@ -591,8 +594,8 @@ void BayesModel::fill(MapSet& out) const {
   }
   const int wide = static_cast<int>(m.halo_wide.size());
   if (wide > 0) {
-    out.summary.warnings.push_back("halo wider than the fovea at " + std::to_string(wide) +
-                                   " cells: the PSF width there is not measurable, contrast was measured instead");
+    out.summary.warnings.push_back(map_assembly::halo_wider_than_fovea_warning(
+        wide, "the PSF width there is not measurable, contrast was measured instead"));
   }
 }
 

@@ -11,7 +11,7 @@
 #include "engine/core/map_set.h"
 #include "engine/core/stimulus.h"
 #include "engine/optics/prototype.h"
-#include "engine/procedures/measurements.h"
+#include "engine/procedures/measurement_method.h"
 #include "engine/procedures/strategy.h"
 
 namespace catra {

@@ -94,7 +94,7 @@
 #include "engine/core/map_set.h"
 #include "engine/optics/prototype.h"
 #include "engine/procedures/bayes_eye_offset.h"
-#include "engine/procedures/measurements.h"
+#include "engine/procedures/measurement_method.h"
 #include "engine/procedures/strategy.h"
 
 namespace catra {

@@ -8,6 +8,7 @@
 
 #include "engine/core/rng.h"
 #include "engine/optics/geometry.h"
+#include "engine/procedures/map_assembly.h"
 
 namespace catra {
 
@@ -32,7 +33,7 @@ double PaperStrategy::radius_of(Cell c) const { return glm::length(lens_from_pix
 double PaperStrategy::known_transmission(Cell c) const {
   const double r = radius_of(c);
   const double phi = pupil_share(beam_radius_mm_, pupil_->radius_mm().mean, r);
-  return phi * std::pow(10.0, -kAssumedStilesCrawfordRho * r * r);
+  return phi * std::pow(10.0, -map_assembly::kStilesCrawfordRho * r * r);
 }
 
 Estimate PaperStrategy::attenuation_from_match(Cell test, double x, double se) const {
@@ -288,7 +289,7 @@ void PaperStrategy::tell(const Trial& trial) {
         const double sigma = res.sigma_deg->mean;
         // The adjustment cannot settle on a halo wider than the fovea: it
         // wanders at or beyond the fovea radius.
-        if (sigma >= 0.8 * kAssumedFoveaRadiusDeg) {
+        if (map_assembly::halo_wider_than_fovea(sigma)) {
           res.halo_wider_than_fovea = true;
           wide_cells_.push_back(cell);
         }
@@ -326,7 +327,7 @@ MapSet PaperStrategy::maps() const {
   m.beam_radius_mm = beam_radius_mm_;
 
   const double crit = options_.opacity_criterion;
-  const Estimate c0 = contrast_reference_.value_or(Estimate{0.05, 0.05});
+  const Estimate c0 = contrast_reference_.value_or(map_assembly::kUnmeasuredContrastReference);
 
   // Values at every scanned node (a node whose scan is not done is left out).
   struct Node {
@@ -342,8 +343,8 @@ MapSet PaperStrategy::maps() const {
     const bool marked = scan_done ? marked_.count(c) > 0 : faded_.count(c) > 0;
     if (!marked) {
       n.a = {0.0, kUnmarkedAttenuationSd};
-      n.beta = {0.0, 0.05};
-      n.sigma = {0.0, 0.5};
+      n.beta = map_assembly::kClearBeta;
+      n.sigma = map_assembly::kClearSigmaDeg;
       n.contrast = c0;
     } else {
       auto it = results_.find(c);
@@ -352,15 +353,15 @@ MapSet PaperStrategy::maps() const {
       // dot faded: attenuation about the fading threshold, loosely known.
       n.a = (res && res->attenuation) ? *res->attenuation : Estimate{0.3, 0.2};
       n.opaque = (res && res->attenuation) ? (n.a.mean >= crit ? 1.0 : 0.0) : 1.0;
-      n.beta = (res && res->beta) ? *res->beta : Estimate{n.a.mean, 0.3};
-      n.sigma = (res && res->sigma_deg) ? *res->sigma_deg : Estimate{1.0, 1.0};
+      n.beta = (res && res->beta) ? *res->beta : Estimate{n.a.mean, map_assembly::kBetaFromAttenuationSd};
+      n.sigma = (res && res->sigma_deg) ? *res->sigma_deg : map_assembly::kUnmatchedSigmaDeg;
       if (res && res->contrast) {
         n.contrast = *res->contrast;
-        // The contrast threshold gives the halo strength: C = C0 / (1 - beta).
-        n.beta = {std::clamp(1.0 - c0.mean / res->contrast->mean, 0.0, 1.0), 0.1};
+        n.beta = {map_assembly::beta_from_contrast_threshold(c0.mean, res->contrast->mean),
+                  map_assembly::kBetaFromContrastSd};
       } else {
-        const double ct = n.beta.mean < 1.0 ? std::min(1.0, c0.mean / (1.0 - n.beta.mean)) : 1.0;
-        n.contrast = {ct, ct * 0.3};
+        const double ct = map_assembly::contrast_threshold_through_halo(c0.mean, n.beta.mean);
+        n.contrast = {ct, ct * map_assembly::kPredictedContrastRelativeSd};
       }
     }
     nodes.emplace(c, n);
@@ -370,26 +371,9 @@ MapSet PaperStrategy::maps() const {
   // renormalised over the corners that were scanned), else the nearest node.
   auto weights = [&](Cell c) {
     std::vector<std::pair<const Node*, double>> w;
-    const int i0 = c.i - floor_mod(c.i, stride_);
-    const int j0 = c.j - floor_mod(c.j, stride_);
-    const double fx = static_cast<double>(c.i - i0) / stride_;
-    const double fy = static_cast<double>(c.j - j0) / stride_;
-    double total = 0.0;
-    for (int b = 0; b < 2; ++b) {
-      for (int a = 0; a < 2; ++a) {
-        const double wt = (a ? fx : 1.0 - fx) * (b ? fy : 1.0 - fy);
-        auto it = nodes.find(Cell{i0 + a * stride_, j0 + b * stride_});
-        if (wt > 0.0 && it != nodes.end()) {
-          w.emplace_back(&it->second, wt);
-          total += wt;
-        }
-      }
-    }
-    if (total > 1e-12) {
-      for (auto& p : w) p.second /= total;
-      return w;
-    }
-    w.clear();
+    const auto corners = map_assembly::lattice_weights(c, stride_, [&](Cell n) { return nodes.count(n) > 0; });
+    for (const auto& [corner, wt] : corners) w.emplace_back(&nodes.at(corner), wt);
+    if (!w.empty()) return w;
     double best = std::numeric_limits<double>::infinity();
     const Node* nearest = nullptr;
     for (const auto& [cell, node] : nodes) {
@@ -458,7 +442,7 @@ MapSet PaperStrategy::maps() const {
   }
   int wide = 0;
   for (const auto& [cell, res] : results_) wide += res.halo_wider_than_fovea;
-  if (wide > 0) m.summary.warnings.push_back("halo wider than the fovea at " + std::to_string(wide) + " cells");
+  if (wide > 0) m.summary.warnings.push_back(map_assembly::halo_wider_than_fovea_warning(wide));
   if (phase_ != Phase::kDone) {
     m.summary.warnings.push_back("the session ended before the " + name_ + " method finished: the maps are partial");
   }

@@ -44,16 +44,13 @@
 
 #include "engine/core/map_set.h"
 #include "engine/optics/prototype.h"
-#include "engine/procedures/measurements.h"
+#include "engine/procedures/adjustment_method.h"
 #include "engine/procedures/strategy.h"
 
 namespace catra {
 
 class PaperStrategy final : public Strategy {
  public:
-  // Population values the device assumes of a person (eye-model.md 6 defaults).
-  static constexpr double kAssumedStilesCrawfordRho = 0.05;
-  static constexpr double kAssumedFoveaRadiusDeg = 2.5;
   // SD of the attenuation of a cell the scan passed as clear: the fading
   // threshold spans about this much attenuation.
   static constexpr double kUnmarkedAttenuationSd = 0.12;

@@ -6,11 +6,13 @@
 #include <memory>
 
 #include "engine/optics/transfer_curve.h"
-#include "engine/procedures/measurements.h"
+#include "engine/procedures/measurement_method.h"
 
 namespace catra {
 
+namespace planner {
 class GridPosterior;
+}
 
 class QuestMethod final : public MeasurementMethod {
  public:
@@ -24,7 +26,7 @@ class QuestMethod final : public MeasurementMethod {
  private:
   struct Grids;
   const Grids& grids() const;
-  const GridPosterior& contrast_grid(int orientations) const;
+  const planner::GridPosterior& contrast_grid(int orientations) const;
   TransferCurve curve_;
   // Built on first use and copied for each measurement (the likelihood
   // tables do not depend on the cell).

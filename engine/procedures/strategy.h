@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/error.h"
+#include "engine/base/error.h"
 #include "engine/core/map_set.h"
 #include "engine/core/stimulus.h"
 #include "engine/optics/prototype.h"

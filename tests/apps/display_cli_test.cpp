@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "display/frame_images.h"
+#include "display/layout/frame_images.h"
 #include "tests/test_support.h"
 
 namespace catra {

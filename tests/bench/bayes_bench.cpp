@@ -14,7 +14,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/procedures/strategy.h"
 #include "observers/eye.h"
 #include "observers/standard_observer.h"

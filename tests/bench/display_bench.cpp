@@ -4,10 +4,10 @@
 // Mesa llvmpipe here), and decoding them (the through-display observer).
 #include <benchmark/benchmark.h>
 
-#include "display/frame_decoder.h"
-#include "display/presenter.h"
-#include "display/stimulus_layout.h"
-#include "display/stimulus_report.h"
+#include "display/layout/frame_decoder.h"
+#include "display/presenters/presenter.h"
+#include "display/layout/stimulus_layout.h"
+#include "display/layout/stimulus_report.h"
 
 namespace catra {
 namespace {

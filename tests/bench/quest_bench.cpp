@@ -7,7 +7,7 @@
 #include "planner/grid_posterior.h"
 #include "planner/psychometric.h"
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 std::vector<double> range(double lo, double hi, double step) {
@@ -75,6 +75,6 @@ BENCHMARK(BM_QuestNextCsf)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QuestCreateCsf)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner
 
 BENCHMARK_MAIN();

@@ -2,7 +2,7 @@
 // truth maps of an eye, and a whole simulated `paper` session.
 #include <benchmark/benchmark.h>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/procedures/strategy.h"
 #include "engine/session/session_log.h"
 #include "observers/lens_field.h"

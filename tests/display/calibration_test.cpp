@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "display/calibration.h"
+#include "display/calibration/calibration.h"
 #include "engine/optics/transfer_curve.h"
 #include "tests/test_support.h"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/optics/geometry.h"
 #include "engine/optics/transfer_curve.h"
 

@@ -14,12 +14,12 @@
 
 #include <gtest/gtest.h>
 
-#include "display/human_observer.h"
-#include "display/key_map.h"
-#include "display/presenter.h"
-#include "display/stimulus_layout.h"
-#include "display/text_frames.h"
-#include "display/window_display.h"
+#include "display/presenters/human_observer.h"
+#include "display/presenters/key_map.h"
+#include "display/presenters/presenter.h"
+#include "display/layout/stimulus_layout.h"
+#include "display/layout/text_frames.h"
+#include "display/presenters/window_display.h"
 #include "engine/core/version.h"
 #include "engine/procedures/strategy.h"
 #include "engine/session/options_json.h"
@@ -501,10 +501,8 @@ TEST(HumanObserver, PauseTimeIsNotPartOfTheAnswer) {
   EXPECT_FALSE(rig.observer().quit_requested());
 }
 
-// LIBRARY BUG (reported): the pause screen says "P, ENTER or SPACE goes on."
-// and the key map (display/key_map.h) documents P as "pause / resume", but
-// HumanObserver::wait_on_text (display/human_observer.cpp) accepts only Enter
-// and Space, so P on the pause screen is ignored and the person stays paused.
+// The pause screen says "P, ENTER or SPACE goes on." and the key map
+// (display/presenters/key_map.h) has P as "pause / resume": P ends the pause.
 TEST(HumanObserver, PauseEndsWithPAsTheScreenSays) {
   Rig rig("phone");
   const Response r = rig.answer(pupil(), KeyScript()

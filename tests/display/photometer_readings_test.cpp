@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "display/photometer_readings.h"
+#include "display/calibration/photometer_readings.h"
 #include "tests/test_support.h"
 
 namespace catra {

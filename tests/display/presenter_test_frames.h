@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "display/frames.h"
+#include "display/layout/frames.h"
 #include "engine/optics/prototype.h"
 
 namespace catra::test {

@@ -12,10 +12,10 @@
 
 #include <gtest/gtest.h>
 
-#include "display/frame_images.h"
-#include "display/presenter.h"
-#include "display/stimulus_layout.h"
-#include "display/stimulus_report.h"
+#include "display/layout/frame_images.h"
+#include "display/presenters/presenter.h"
+#include "display/layout/stimulus_layout.h"
+#include "display/layout/stimulus_report.h"
 
 namespace catra {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "display/frame_decoder.h"
-#include "display/stimulus_layout.h"
+#include "display/layout/frame_decoder.h"
+#include "display/layout/stimulus_layout.h"
 #include "engine/optics/geometry.h"
 #include "engine/session/trial_json.h"
 

@@ -95,10 +95,8 @@ void expect_refused_without_offscreen(const std::string& display) {
 
 TEST(ThroughDisplaySession, RefusesTheWindowDisplay) { expect_refused_without_offscreen("window"); }
 
-// LIBRARY BUG (reported): apps/screen_command.cpp gives --display the default
-// "none" and then turns "none" into "offscreen" for this observer, so an
-// explicit `--display none` cannot be told from no --display at all: the
-// session runs offscreen (exit 0) instead of being refused.
+// An explicit `--display none` is refused for this observer (no --display at
+// all means offscreen).
 TEST(ThroughDisplaySession, RefusesTheDirectDisplay) { expect_refused_without_offscreen("none"); }
 
 TEST(ThroughDisplaySession, APersonHasNoEyeFile) {

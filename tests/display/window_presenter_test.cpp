@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include "display/glfw_keys.h"
-#include "display/presenter.h"
+#include "display/presenters/glfw_keys.h"
+#include "display/presenters/presenter.h"
 #include "tests/display/presenter_test_frames.h"
 
 namespace catra {

@@ -6,7 +6,7 @@
 set(catra_fuzz_deps_eye catra_observers)
 set(catra_fuzz_deps_prototype catra_engine_optics)
 set(catra_fuzz_deps_study catra_studies)
-set(catra_fuzz_deps_photometer_csv catra_display)
+set(catra_fuzz_deps_photometer_csv catra_display_calibration)
 set(catra_fuzz_deps_maps_json catra_engine_maps nlohmann_json::nlohmann_json)
 set(catra_fuzz_deps_quest_spec catra_planner nlohmann_json::nlohmann_json)
 set(CATRA_FUZZ_TARGETS eye prototype study photometer_csv maps_json quest_spec)

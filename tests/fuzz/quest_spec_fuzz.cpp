@@ -21,12 +21,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // What `catra quest` does next: the function, then the grid, whose
   // checks (outcomes, prior, marginalise) belong to the planner. Grids over
   // 10^5 points are valid but only slow; they are left out.
-  auto function = catra::make_psychometric(spec.value().function);
+  auto function = catra::planner::make_psychometric(spec.value().function);
   if (!function.ok()) return 0;
   double points = 1.0;
   for (const auto& d : spec.value().grid.stimuli) points *= static_cast<double>(d.values.size());
   for (const auto& d : spec.value().grid.parameters) points *= static_cast<double>(d.values.size());
   if (points > 1e5) return 0;
-  (void)catra::GridPosterior::create(*function.value(), spec.value().grid);
+  (void)catra::planner::GridPosterior::create(*function.value(), spec.value().grid);
   return 0;
 }

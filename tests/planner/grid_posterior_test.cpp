@@ -13,7 +13,7 @@
 #include "planner/grid_posterior.h"
 #include "planner/psychometric.h"
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 std::vector<double> range(double lo, double hi, double step = 1.0) {
@@ -214,7 +214,7 @@ TEST(GridPosterior, CertainOutcomeLeavesPosteriorUnchangedAndGivesNoInformation)
   for (std::size_t n = 0; n < before.size(); ++n) EXPECT_NEAR(q.posterior()[n], before[n], 1e-15);
   EXPECT_NE(q.next().index, s99);
   // The impossible answer there is refused and changes nothing.
-  const planner::Status st = q.update({99}, "no");
+  const Status st = q.update({99}, "no");
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().message.find("no"), std::string::npos);
   EXPECT_EQ(q.responses(), 3);
@@ -507,7 +507,7 @@ TEST(GridPosterior, UpdateErrorsNameTheValueAndLeaveThePosterior) {
   auto f = fn("weibull_db");
   GridPosterior q = make_posterior(*f, threshold_spec());
   const std::vector<double> before = q.posterior();
-  planner::Status st = q.update({-17.5}, "correct");
+  Status st = q.update({-17.5}, "correct");
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().message.find("intensity = -17.5 is not on the grid"), std::string::npos) << st.error().message;
   st = q.update({-18, 3}, "correct");
@@ -537,9 +537,9 @@ TEST(GridPosterior, UpdateIndexMatchesUpdateByValue) {
 }
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 // A posterior that keeps its function learns from a stimulus off its grid
@@ -567,4 +567,4 @@ TEST(GridPosterior, OffGridUpdateEqualsTheUpdateOfAGridThatHoldsTheStimulus) {
 }
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner

@@ -4,7 +4,7 @@
 
 #include "planner/psychometric.h"
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 std::unique_ptr<PsychometricFunction> make(const std::string& name) {
@@ -78,4 +78,4 @@ TEST(Psychometric, WeibullLinear) {
 }
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner

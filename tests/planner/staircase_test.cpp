@@ -6,7 +6,7 @@
 
 #include "planner/staircase.h"
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 TEST(Staircase, ConvergesOnADeterministicThreshold) {
@@ -68,4 +68,4 @@ TEST(Staircase, StopsAtTheStepBudget) {
 }
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner

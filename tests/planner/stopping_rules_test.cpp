@@ -3,7 +3,7 @@
 
 #include "planner/stopping_rules.h"
 
-namespace catra {
+namespace catra::planner {
 namespace {
 
 GridPosterior posterior() {
@@ -84,4 +84,4 @@ TEST(StoppingRules, AnyAndAll) {
 }
 
 }  // namespace
-}  // namespace catra
+}  // namespace catra::planner

@@ -4,7 +4,7 @@
 // lens, and a strategy that is a function of its trials (resume).
 #include <gtest/gtest.h>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/maps/score.h"
 #include "engine/procedures/strategy.h"
 #include "observers/standard_observer.h"

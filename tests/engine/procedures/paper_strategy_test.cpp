@@ -3,11 +3,13 @@
 // reaches on example eyes with fixed seeds (tolerances stated per test).
 #include <gtest/gtest.h>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
+#include "engine/maps/maps_json.h"
 #include "engine/maps/score.h"
 #include "engine/procedures/paper_strategy.h"
 #include "engine/session/session_log.h"
 #include "engine/session/session_runner.h"
+#include "engine/session/trial_json.h"
 #include "observers/standard_observer.h"
 #include "observers/truth_maps.h"
 #include "tests/test_support.h"
@@ -150,7 +152,8 @@ TEST(PaperStrategy, ScanPointsScanAnEvenSubsetAndInterpolate) {
 }
 
 TEST(PaperStrategy, StrategyIsAFunctionOfItsTrials) {
-  // Replaying a session's trials into a fresh strategy gives the same maps.
+  // Replaying a session's trials into a fresh strategy asks the same stimuli
+  // and gives the same maps, along the way and at the end.
   const Prototype proto = *builtin_prototype("dual_lcd");
   SessionOptions options = paper_options();
   options.maps = measurable_maps(proto);
@@ -164,14 +167,20 @@ TEST(PaperStrategy, StrategyIsAFunctionOfItsTrials) {
     Trial t;
     t.index = n;
     t.presented = display.present(*s);
-    t.response = observer.respond(t.presented, n++);
+    t.response = observer.respond(t.presented, n);
     a.value()->tell(t);
     auto sb = b.value()->next();
     ASSERT_TRUE(sb.has_value());
+    ASSERT_EQ(stimulus_to_json(*sb).dump(), stimulus_to_json(*s).dump()) << "trial " << n;
     b.value()->tell(t);
+    if (n % 40 == 0) {
+      ASSERT_EQ(maps_to_json(b.value()->maps()).dump(), maps_to_json(a.value()->maps()).dump()) << "after trial " << n;
+    }
+    ++n;
   }
   EXPECT_FALSE(b.value()->next().has_value());
   EXPECT_GT(n, 50);
+  EXPECT_EQ(maps_to_json(b.value()->maps()).dump(), maps_to_json(a.value()->maps()).dump());
 }
 
 TEST(PaperStrategy, UnknownStrategiesAreErrors) {

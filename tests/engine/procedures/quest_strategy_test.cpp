@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "display/direct_display.h"
+#include "display/layout/direct_display.h"
 #include "engine/maps/score.h"
 #include "engine/procedures/strategy.h"
 #include "observers/standard_observer.h"
