@@ -1,5 +1,5 @@
 // `catra calibrate`: fits a prototype layer's transfer curve to photometer
-// readings (display/calibration.h), prints the fit and every reading's
+// readings (display/calibration/calibration.h), prints the fit and every reading's
 // residual, and writes a prototype file that carries the fitted curve.
 #include <cstdio>
 #include <iostream>

@@ -80,7 +80,7 @@ struct ObserverParams {
   // trial of another task comes is lost).
   double late_press_share = 0.0;
   // A bias towards "the first is brighter" in brightness matches (the test
-  // dot is shown first: display/stimulus_layout.cpp), in ln units added to
+  // dot is shown first: display/layout/stimulus_layout.cpp), in ln units added to
   // ln(B_test / B_reference).
   double first_brighter_bias = 0.0;
   double lapse_rate = 0.02;

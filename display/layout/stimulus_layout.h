@@ -5,7 +5,7 @@
 //   shown(s)  — what the frames of `s` really show, as a Presented (the
 //               direct display reports this without drawing whole frames);
 //   frames(s) — the frames themselves, for a presenter.
-// The frame decoder (display/frame_decoder.h) reads a Presented back from
+// The frame decoder (display/layout/frame_decoder.h) reads a Presented back from
 // captured frames; a session through the display must equal the direct one.
 //
 // What the pixels realise, per task (each a reading of the paper, recorded):

@@ -1,7 +1,7 @@
 // A headless OpenGL 3.3 core context: EGL on Mesa's surfaceless platform
 // (EGL_MESA_platform_surfaceless), which needs no X server, no window and no
 // DISPLAY. There is no default frame buffer; everything is drawn into
-// frame-buffer objects (display/gl_renderer.h).
+// frame-buffer objects (display/presenters/gl_renderer.h).
 #pragma once
 
 #include <memory>

@@ -1,4 +1,4 @@
-// A person at the device's keypad (display/key_map.h): the frames stay up in
+// A person at the device's keypad (display/presenters/key_map.h): the frames stay up in
 // the windows until an answer key; short instructions come up whenever the
 // task changes (on the screen and the operator's terminal); a beep (the
 // terminal's bell) marks each new scan position, as in the paper; P pauses

@@ -1,5 +1,5 @@
 // The offscreen presenter (presenter.h): a headless EGL context
-// (display/egl_context.h), one code frame buffer per programmable layer at
+// (display/presenters/egl_context.h), one code frame buffer per programmable layer at
 // that layer's grid, and every slice drawn through the GL and read back.
 #include <memory>
 #include <optional>

@@ -1,5 +1,5 @@
 // Presenters put a FrameSet on screens. Two kinds share one OpenGL renderer
-// (display/gl_renderer.h): the window presenter (GLFW, full-screen windows on
+// (display/presenters/gl_renderer.h): the window presenter (GLFW, full-screen windows on
 // chosen monitors, one per layer, vsync, slices timed to display frames,
 // keyboard input) and the offscreen presenter (no visible window: EGL's
 // surfaceless platform, frame-buffer objects, read back as images).
@@ -16,7 +16,7 @@
 
 namespace catra {
 
-// The keys a session listens to (display/key_map.h documents which key means
+// The keys a session listens to (display/presenters/key_map.h documents which key means
 // what for each task).
 enum class Key {
   kNone,

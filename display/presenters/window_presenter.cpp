@@ -1,5 +1,5 @@
 // The window presenter (presenter.h): one GLFW window per programmable layer,
-// each with its own OpenGL 3.3 core context and renderer (display/gl_renderer.h),
+// each with its own OpenGL 3.3 core context and renderer (display/presenters/gl_renderer.h),
 // slices timed in display frames under vsync, keys from GLFW's callbacks.
 #include <algorithm>
 #include <cmath>

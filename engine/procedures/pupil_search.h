@@ -21,7 +21,7 @@ class PupilSearch {
 
   double ring_radius_mm() const { return r_mm_; }
   // `shown_mm`: the ring's radius as the display could show it (the nearest
-  // achievable lattice radius, display/stimulus_layout.h); the crossing points
+  // achievable lattice radius, display/layout/stimulus_layout.h); the crossing points
   // are taken there, the search itself steps the asked radius on.
   void tell(bool seen, double shown_mm);
   bool done() const { return stage_ == Stage::kDone; }

@@ -35,7 +35,7 @@ std::vector<double> range(double lo, double hi, double step) {
 // the likelihood table does not depend on the cell. It keeps its function so
 // that it learns from a stimulus the display could only show off the grid
 // (the pupil ring at an achievable lattice radius, a PSF model pattern's
-// moments after quantisation: display/stimulus_layout.h).
+// moments after quantisation: display/layout/stimulus_layout.h).
 planner::GridPosterior build(const std::string& function, planner::GridSpec spec) {
   auto f = planner::make_psychometric(function);
   CATRA_CHECK(f.ok(), "built-in psychometric function");

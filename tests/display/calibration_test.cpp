@@ -1,4 +1,4 @@
-// Transfer-curve calibration (display/calibration.h): the gamma fit gives
+// Transfer-curve calibration (display/calibration/calibration.h): the gamma fit gives
 // back a known curve from exact readings, stays within its standard errors on
 // noisy ones, the monotone fit follows a curve no gamma describes, and the
 // written prototype carries exactly the fitted curve.

@@ -1,7 +1,7 @@
 // A person's session without a person: a scripted fake window presenter
 // answers each show() with the next key of a script, and the HumanObserver
 // turns the keys into Responses through the documented key map
-// (display/key_map.h). The fake records what it was given to show, so a test
+// (display/presenters/key_map.h). The fake records what it was given to show, so a test
 // can tell an instructions screen from a stimulus.
 #include <cmath>
 #include <deque>
@@ -335,7 +335,7 @@ TEST(HumanObserver, InstructionsAreTextInTheLayerAPersonReads) {
 }
 
 // ---------------------------------------------------------------------------
-// The answer keys of each task (display/key_map.h)
+// The answer keys of each task (display/presenters/key_map.h)
 
 TEST(HumanObserver, PupilYOr1IsSeenNOr3IsNot) {
   Rig rig("phone");

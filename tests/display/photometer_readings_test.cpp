@@ -1,4 +1,4 @@
-// The measurements file of `catra calibrate` (display/photometer_readings.h):
+// The measurements file of `catra calibrate` (display/calibration/photometer_readings.h):
 // what it accepts, and that each broken rule is reported with the file, the
 // line and the rule.
 #include <string>

@@ -1,4 +1,4 @@
-// libFuzzer harness (issue 12): the photometer CSV parser of `catra calibrate` (display/photometer_readings.cpp).
+// libFuzzer harness (issue 12): the photometer CSV parser of `catra calibrate` (display/calibration/photometer_readings.cpp).
 // Any input must give a value or an Error, never a crash, a hang, a
 // sanitizer report or an exception. Seed corpus: corpus/photometer_csv/; inputs
 // that once failed: regressions/photometer_csv/ (replayed by the normal test suite).

@@ -91,7 +91,7 @@ TEST(PaperStrategy, DualLcdMeasuresPsfAndContrastAtMarkedCells) {
   }
   EXPECT_LT(*o.score.beta_mae_opaque, 0.15);
   // 0.051 on this seed since the pupil ring takes the dual LCD's achievable
-  // lattice radii (0.57 mm pitch; display/stimulus_layout.h), 0.04x before.
+  // lattice radii (0.57 mm pitch; display/layout/stimulus_layout.h), 0.04x before.
   EXPECT_LT(*o.score.contrast_mae_opaque, 0.06);
 }
 
