@@ -9,7 +9,8 @@
 
 #include "apps/commands.h"
 #include "display/layout/frame_images.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/offscreen_presenter.h"
+#include "display/presenters/window_presenter.h"
 #include "display/layout/stimulus_layout.h"
 #include "display/layout/stimulus_report.h"
 #include "engine/optics/geometry.h"

@@ -198,6 +198,9 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     auto crit = se.number("opacity_criterion");
     CATRA_TRY(crit);
     s.session.opacity_criterion = crit.value().value_or(0.2);
+    auto dwell = se.number("scan_dwell_s");
+    CATRA_TRY(dwell);
+    s.session.scan_dwell_s = dwell.value().value_or(s.session.scan_dwell_s);
     auto screen = se.boolean("screen");
     CATRA_TRY(screen);
     s.session.screen = screen.value().value_or(false);

@@ -1,10 +1,10 @@
-// Which GLFW key is which session Key (presenter.h): the digit row and the
+// Which GLFW key is which session Key (key.h): the digit row and the
 // keypad give the same digits, Enter, + and - come from either, P or keypad
 // "." pause, Escape or Q quit. GLFW names keys by their place on a US
 // keyboard; "+" is the key that carries it there (GLFW_KEY_EQUAL).
 #pragma once
 
-#include "display/presenters/presenter.h"
+#include "display/presenters/key.h"
 
 namespace catra {
 

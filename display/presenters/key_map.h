@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "display/presenters/presenter.h"
+#include "display/presenters/key.h"
 #include "engine/core/task.h"
 
 namespace catra {

@@ -8,7 +8,7 @@
 #include <functional>
 #include <memory>
 
-#include "display/presenters/presenter.h"
+#include "display/presenters/offscreen_presenter.h"
 #include "display/layout/stimulus_layout.h"
 #include "engine/core/session_parts.h"
 

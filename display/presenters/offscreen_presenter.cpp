@@ -1,4 +1,4 @@
-// The offscreen presenter (presenter.h): a headless EGL context
+// The offscreen presenter (offscreen_presenter.h): a headless EGL context
 // (display/presenters/egl_context.h), one code frame buffer per programmable layer at
 // that layer's grid, and every slice drawn through the GL and read back.
 #include <memory>
@@ -8,7 +8,7 @@
 
 #include "display/presenters/egl_context.h"
 #include "display/presenters/gl_renderer.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/offscreen_presenter.h"
 #include "display/presenters/presenter_checks.h"
 
 namespace catra {

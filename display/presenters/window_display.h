@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "display/presenters/presenter.h"
+#include "display/presenters/window_presenter.h"
 #include "display/layout/stimulus_layout.h"
 #include "engine/core/session_parts.h"
 

@@ -1,4 +1,4 @@
-// The window presenter (presenter.h): one GLFW window per programmable layer,
+// The window presenter (window_presenter.h): one GLFW window per programmable layer,
 // each with its own OpenGL 3.3 core context and renderer (display/presenters/gl_renderer.h),
 // slices timed in display frames under vsync, keys from GLFW's callbacks.
 #include <algorithm>
@@ -15,7 +15,7 @@
 #include "display/presenters/gl_renderer.h"
 #include "display/presenters/glfw_keys.h"
 #include "display/presenters/glfw_library.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/window_presenter.h"
 #include "display/presenters/presenter_checks.h"
 
 namespace catra {

@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "display/layout/frame_decoder.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/offscreen_presenter.h"
 #include "display/layout/stimulus_layout.h"
 #include "display/layout/stimulus_report.h"
 

@@ -16,7 +16,7 @@
 
 #include "display/presenters/human_observer.h"
 #include "display/presenters/key_map.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/key.h"
 #include "display/layout/stimulus_layout.h"
 #include "display/layout/text_frames.h"
 #include "display/presenters/window_display.h"

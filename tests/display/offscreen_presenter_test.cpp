@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "display/presenters/presenter.h"
+#include "display/presenters/offscreen_presenter.h"
 #include "tests/display/presenter_test_frames.h"
 
 namespace catra {

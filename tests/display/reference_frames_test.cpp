@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "display/layout/frame_images.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/window_presenter.h"
 #include "display/layout/stimulus_layout.h"
 #include "display/layout/stimulus_report.h"
 

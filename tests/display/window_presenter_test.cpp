@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "display/presenters/glfw_keys.h"
-#include "display/presenters/presenter.h"
+#include "display/presenters/window_presenter.h"
 #include "tests/display/presenter_test_frames.h"
 
 namespace catra {

@@ -22,7 +22,7 @@ catra_layering_probe(ObserversCannotIncludeThePlanner
 catra_layering_probe(PlannerCannotIncludeTheEngine
   planner_includes_engine.cpp catra_planner "engine/core/rng.h")
 catra_layering_probe(StudiesCannotIncludeThePresenters
-  studies_includes_presenters.cpp catra_studies "display/presenters/presenter.h")
+  studies_includes_presenters.cpp catra_studies "display/presenters/offscreen_presenter.h")
 catra_layering_probe(ObserversIncludeWhatTheyMay
   observers_includes_what_it_may.cpp catra_observers "")
 

@@ -309,6 +309,7 @@ TEST(StudyFile, RulesNameTheKey) {
   // with an internal error, exit 134, at its first session).
   bad(screening + "[session]\nscan_points = 2\n", "s.toml: key `session.scan_points`: must be 0 (every cell) or at least 4");
   bad(screening + "[session]\nopacity_criterion = 1.5\n", "key `session.opacity_criterion`: must be in (0, 1)");
+  bad(screening + "[session]\nscan_dwell_s = 0\n", "key `session.scan_dwell_s`: must be > 0 seconds");
   bad(screening + "[session]\nmaps = \"psf\"\n", "key `session.maps`: ");
   bad(screening + "[session]\nmaps = \"opacity,nonsense\"\n", "key `session.maps`: unknown map \"nonsense\"");
   bad(screening + "[session]\ntargets = \"opacity=2\"\n", "key `session.targets`: opacity: must be in (0, 1)");
@@ -323,13 +324,14 @@ TEST(StudyFile, RulesNameTheKey) {
 TEST(StudyFile, SessionTableTakesTheBayesOptions) {
   auto s = parse_study_toml(
       "name = \"x\"\nanalyses = [\"screening\"]\n[cohort]\nsize = 2\n[session]\nbayes_prior = \"density\"\n"
-      "bayes_inference = \"linearised\"\ntargets = \"attenuation=0.03\"\ncatch_every = 20\n",
+      "bayes_inference = \"linearised\"\ntargets = \"attenuation=0.03\"\ncatch_every = 20\nscan_dwell_s = 0.8\n",
       "s.toml");
   ASSERT_TRUE(s.ok()) << s.error().message;
   EXPECT_EQ(s.value().session.bayes.prior, BayesPrior::kDensity);
   EXPECT_EQ(s.value().session.bayes.inference, BayesInference::kLinearised);
   EXPECT_EQ(s.value().session.bayes.target_attenuation_sd, 0.03);
   EXPECT_EQ(s.value().session.bayes.catch_every, 20);
+  EXPECT_EQ(s.value().session.scan_dwell_s, 0.8);
 }
 
 TEST(StudyFile, EveryExampleStudyParses) {

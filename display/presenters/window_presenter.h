@@ -1,51 +1,17 @@
-// Presenters put a FrameSet on screens. Two kinds share one OpenGL renderer
-// (display/presenters/gl_renderer.h): the window presenter (GLFW, full-screen windows on
-// chosen monitors, one per layer, vsync, slices timed to display frames,
-// keyboard input) and the offscreen presenter (no visible window: EGL's
-// surfaceless platform, frame-buffer objects, read back as images).
+// The window presenter puts a FrameSet on screens: GLFW full-screen windows
+// on chosen monitors, one per programmable layer, drawn by the OpenGL
+// renderer (gl_renderer.h), vsync, slices timed to display frames, keyboard
+// input (key.h).
 #pragma once
 
 #include <memory>
-#include <optional>
-#include <string>
-#include <vector>
 
 #include "display/layout/frames.h"
+#include "display/presenters/key.h"
 #include "engine/base/error.h"
 #include "engine/optics/prototype.h"
 
 namespace catra {
-
-// The keys a session listens to (display/presenters/key_map.h documents which key means
-// what for each task).
-enum class Key {
-  kNone,
-  kDigit0, kDigit1, kDigit2, kDigit3, kDigit4, kDigit5, kDigit6, kDigit7, kDigit8, kDigit9,  // row or keypad
-  kLeft, kRight, kUp, kDown,
-  kEnter,   // Enter or keypad Enter
-  kSpace,
-  kPlus,    // + or keypad +
-  kMinus,   // - or keypad -
-  kPause,   // P or keypad .
-  kQuit,    // Escape or Q
-  kYes,     // Y
-  kNo,      // N
-};
-
-struct KeyEvent {
-  Key key = Key::kNone;
-  double time_s = 0.0;  // since the frames went up (the first slice's first frame)
-};
-
-// Renders FrameSets into images without a window.
-class OffscreenPresenter {
- public:
-  // Fails with a message when no EGL display can be made (no Mesa/GL driver).
-  static Result<std::unique_ptr<OffscreenPresenter>> create(const Prototype& prototype);
-  virtual ~OffscreenPresenter() = default;
-  // Draws every slice of every layer through the GL pipeline and reads it back.
-  virtual Result<std::vector<FrameSlice>> render(const FrameSet& frames) = 0;
-};
 
 struct WindowOptions {
   int far_monitor = 0;   // GLFW monitor index of the far layer
