@@ -227,7 +227,11 @@ TEST_F(Export, RefusesWhatItCannotExportAndWritesNothing) {
   // the same folder).
   ASSERT_EQ(test::run_catra("export --quiet " + session("bob-jones") + " --out " + test::shell_quote(out + "/")).exit_code, 0);
   fails(session("bob-jones") + " --out " + test::shell_quote(out), "--force");
-  auto forced = test::run_catra("export --quiet --force " + session("alice-smith-2026") + " --out " + test::shell_quote(out));
+  // alice's identifier was kept as given, so exporting it needs the salt
+  // (with none named, the machine's ~/.config/catra/subject-salt: there only
+  // when some earlier run made it, so the test would depend on the order tests run in).
+  auto forced = test::run_catra("export --quiet --force " + session("alice-smith-2026") + " --subject-salt " +
+                                test::shell_quote(*salt_) + " --out " + test::shell_quote(out));
   EXPECT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_EQ(read_csv(out + "/sessions.csv").size(), 2u);
   for (const auto& e : fs::directory_iterator(*dir_)) {
