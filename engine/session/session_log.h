@@ -64,7 +64,9 @@ class SessionLog {
   Result<std::vector<LoggedTrial>> trials() const;
   // Appends and commits one trial; its index must be the next one.
   Status append(const Trial& trial, double planner_ms);
-  // Marks the session finished (a row in `meta`); a finished session cannot be resumed.
+  // Marks the session finished (a row in `meta`). Resuming a finished session
+  // is allowed: it replays and writes the same maps.json again
+  // (docs/session-log.md); `catra export` takes finished sessions only.
   Status mark_finished(const std::string& reason);
   Result<bool> finished() const;
   const std::string& path() const { return path_; }
