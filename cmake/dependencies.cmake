@@ -11,6 +11,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)  # render/: its own worker threads
 
 # Debian's OpenImageIO config names /usr/include/opencv4, which does not exist
 # (../shared/notes/toolchain.md): drop it so the generate step succeeds.

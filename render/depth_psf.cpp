@@ -1,0 +1,127 @@
+#include "render/depth_psf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <tuple>
+
+namespace catra::render {
+
+glm::dvec2 defocus_offset_deg(glm::dvec2 lens_mm, double defocus_d) {
+  // B [1/m] * g [m] is an angle in radians.
+  return -defocus_d * (lens_mm * 1e-3) * (180.0 / std::numbers::pi);
+}
+
+namespace {
+
+// Pixel-integrated 1D Gaussian taps: the mass of N(mu, sigma) over pixel k,
+// [k - 1/2, k + 1/2], for k in [-r, r]; renormalised to sum 1.
+std::vector<double> gaussian_taps(double mu_px, double sigma_px, int r) {
+  std::vector<double> taps(static_cast<std::size_t>(2 * r + 1));
+  const double s = sigma_px * std::numbers::sqrt2;
+  double sum = 0.0;
+  for (int k = -r; k <= r; ++k) {
+    const double v = 0.5 * (std::erf((k + 0.5 - mu_px) / s) - std::erf((k - 0.5 - mu_px) / s));
+    taps[static_cast<std::size_t>(k + r)] = v;
+    sum += v;
+  }
+  if (sum > 0.0) {
+    for (double& v : taps) v /= sum;
+  }
+  return taps;
+}
+
+}  // namespace
+
+DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px, int max_radius_px) {
+  // Offsets in pixels (x right, y down the image) and merging.
+  struct Lobe {
+    double weight = 0.0;
+    double x_px = 0.0;
+    double y_px = 0.0;
+  };
+  std::map<std::tuple<long, long>, Lobe> impulses;
+  std::map<std::tuple<long, long, long>, Lobe> lobes;  // (x, y, sigma)
+  std::map<long, double> sigma_of;
+  double extent_px = 0.0;
+  double total = 0.0;
+  for (const SubAperture& c : aperture.cells) {
+    if (c.weight <= 0.0) continue;
+    const glm::dvec2 off = defocus_offset_deg(c.lens_mm, defocus_d) / deg_per_px;
+    const double x = off.x;
+    const double y = -off.y;
+    const std::tuple<long, long> key{std::lround(x * 64.0), std::lround(y * 64.0)};
+    if (c.T > 0.0) {
+      Lobe& l = impulses[key];
+      l.weight += c.weight * c.T;
+      l.x_px = std::get<0>(key) / 64.0;
+      l.y_px = std::get<1>(key) / 64.0;
+      extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 1.0);
+    }
+    if (c.S > 0.0 && c.sigma_deg > 0.0) {
+      const long sk = std::lround(c.sigma_deg * 1e4);
+      sigma_of[sk] = sk * 1e-4;
+      Lobe& l = lobes[{std::get<0>(key), std::get<1>(key), sk}];
+      l.weight += c.weight * c.S;
+      l.x_px = std::get<0>(key) / 64.0;
+      l.y_px = std::get<1>(key) / 64.0;
+      extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 4.0 * sk * 1e-4 / deg_per_px + 1.0);
+    } else if (c.S > 0.0) {
+      // Scatter with no spread stays in the direct image.
+      Lobe& l = impulses[key];
+      l.weight += c.weight * c.S;
+      l.x_px = std::get<0>(key) / 64.0;
+      l.y_px = std::get<1>(key) / 64.0;
+    }
+    total += c.weight * (c.T + c.S);
+  }
+  DepthPsf out;
+  out.transmitted = total;
+  out.impulses = static_cast<int>(impulses.size());
+  out.gaussians = static_cast<int>(lobes.size());
+  const int radius = std::min(max_radius_px, static_cast<int>(std::ceil(extent_px)));
+  Kernel k = Kernel::zeros(radius);
+  auto add = [&](int px, int py, double v) {
+    if (std::abs(px) <= radius && std::abs(py) <= radius) k.at(px, py) += static_cast<float>(v);
+  };
+  for (const auto& [key, l] : impulses) {
+    const double fx = std::floor(l.x_px);
+    const double fy = std::floor(l.y_px);
+    const double ax = l.x_px - fx;
+    const double ay = l.y_px - fy;
+    const int ix = static_cast<int>(fx);
+    const int iy = static_cast<int>(fy);
+    add(ix, iy, l.weight * (1 - ax) * (1 - ay));
+    if (ax > 0) add(ix + 1, iy, l.weight * ax * (1 - ay));
+    if (ay > 0) add(ix, iy + 1, l.weight * (1 - ax) * ay);
+    if (ax > 0 && ay > 0) add(ix + 1, iy + 1, l.weight * ax * ay);
+  }
+  for (const auto& [key, l] : lobes) {
+    const double sigma_px = sigma_of[std::get<2>(key)] / deg_per_px;
+    const auto tx = gaussian_taps(l.x_px, sigma_px, radius);
+    const auto ty = gaussian_taps(l.y_px, sigma_px, radius);
+    // Only the rows and columns where the lobe has mass (4 sigma).
+    const int reach = static_cast<int>(std::ceil(4.0 * sigma_px)) + 1;
+    const int x0 = std::max(-radius, static_cast<int>(std::floor(l.x_px)) - reach);
+    const int x1 = std::min(radius, static_cast<int>(std::ceil(l.x_px)) + reach);
+    const int y0 = std::max(-radius, static_cast<int>(std::floor(l.y_px)) - reach);
+    const int y1 = std::min(radius, static_cast<int>(std::ceil(l.y_px)) + reach);
+    for (int py = y0; py <= y1; ++py) {
+      const double wy = l.weight * ty[static_cast<std::size_t>(py + radius)];
+      if (wy == 0.0) continue;
+      for (int px = x0; px <= x1; ++px) k.at(px, py) += static_cast<float>(wy * tx[static_cast<std::size_t>(px + radius)]);
+    }
+  }
+  // Normalise to sum 1 (the transmitted share is applied once, to the image).
+  const double s = k.sum();
+  if (s > 0.0) {
+    for (float& v : k.w) v = static_cast<float>(v / s);
+  }
+  // Exact impulse when everything landed on the centre pixel.
+  if (out.impulses <= 1 && out.gaussians == 0 && radius == 0) k.w[0] = 1.0f;
+  out.kernel = std::move(k);
+  return out;
+}
+
+}  // namespace catra::render
