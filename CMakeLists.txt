@@ -46,6 +46,7 @@ add_subdirectory(render)
 add_subdirectory(display)
 add_subdirectory(studies)
 add_subdirectory(apps)
+add_subdirectory(examples/scenes)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add(catra::add_calibrate_command);
   add(catra::add_display_command);
   add(catra::add_export_command);
+  add(catra::add_render_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -66,7 +66,7 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
       l.weight += c.weight * c.S;
       l.x_px = std::get<0>(key) / 64.0;
       l.y_px = std::get<1>(key) / 64.0;
-      extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 4.0 * sk * 1e-4 / deg_per_px + 1.0);
+      extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 6.0 * sk * 1e-4 / deg_per_px + 1.0);
     } else if (c.S > 0.0) {
       // Scatter with no spread stays in the direct image.
       Lobe& l = impulses[key];
@@ -101,8 +101,8 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
     const double sigma_px = sigma_of[std::get<2>(key)] / deg_per_px;
     const auto tx = gaussian_taps(l.x_px, sigma_px, radius);
     const auto ty = gaussian_taps(l.y_px, sigma_px, radius);
-    // Only the rows and columns where the lobe has mass (4 sigma).
-    const int reach = static_cast<int>(std::ceil(4.0 * sigma_px)) + 1;
+    // Only the rows and columns where the lobe has mass (6 sigma).
+    const int reach = static_cast<int>(std::ceil(6.0 * sigma_px)) + 1;
     const int x0 = std::max(-radius, static_cast<int>(std::floor(l.x_px)) - reach);
     const int x1 = std::min(radius, static_cast<int>(std::ceil(l.x_px)) + reach);
     const int y0 = std::max(-radius, static_cast<int>(std::floor(l.y_px)) - reach);

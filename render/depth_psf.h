@@ -26,7 +26,9 @@ struct DepthPsf {
 };
 
 // The depth PSF on a grid of `deg_per_px`, kernel radius at most `max_radius_px`
-// (scatter beyond it is truncated; the Gaussian is drawn to 4 sigma, and each
+// (scatter beyond it is truncated; the Gaussian is drawn to 6 sigma, where it
+// is 1.5e-8 of its peak, so that a light source 1e5 times brighter than the
+// scene shows no edge to its halo; each
 // sub-aperture's lobe is renormalised to its S so no light is lost). Direct
 // light lands by bilinear splatting (exact for whole-pixel offsets: in focus, a
 // unit impulse). Coincident lobes (offset to 1/64 pixel, same sigma to 1e-4

@@ -85,11 +85,21 @@ GlarePattern glare_pattern(const Aperture& ap, const GlareOptions& o) {
   g.reference_nm = o.reference_nm;
   g.step_rad = o.reference_nm * 1e-9 / (n * dx_mm * 1e-3);
   g.intensity.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  // A raised-cosine window from 0.6 to 1.0 of the inscribed circle: the
+  // pattern ends smoothly and round, not at the square edge of the FFT's
+  // domain, where its tail (and whatever the sampling aliased there) would
+  // draw a box round every bright light.
   double sum = 0.0;
-  for (std::size_t k = 0; k < g.intensity.size(); ++k) {
-    const double v = double(field[k][0]) * field[k][0] + double(field[k][1]) * field[k][1];
-    g.intensity[k] = static_cast<float>(v);
-    sum += v;
+  const double r_edge = n / 2 - 1;
+  for (int row = 0; row < n; ++row) {
+    for (int col = 0; col < n; ++col) {
+      const std::size_t k = static_cast<std::size_t>(row) * n + col;
+      const double r = std::hypot(row - n / 2, col - n / 2) / r_edge;
+      const double win = r <= 0.6 ? 1.0 : (r >= 1.0 ? 0.0 : 0.5 * (1.0 + std::cos(std::numbers::pi * (r - 0.6) / 0.4)));
+      const double v = win * (double(field[k][0]) * field[k][0] + double(field[k][1]) * field[k][1]);
+      g.intensity[k] = static_cast<float>(v);
+      sum += v;
+    }
   }
   fftwf_free(field);
   if (sum > 0.0) {
@@ -107,27 +117,38 @@ Kernel glare_kernel(const GlarePattern& g, const std::vector<double>& nm, double
   const double step_deg_max = g.step_rad * (lmax / g.reference_nm) * 180.0 / std::numbers::pi;
   const int radius = static_cast<int>(std::ceil((g.grid / 2) * step_deg_max / deg_per_px)) + 1;
   Kernel k = Kernel::zeros(radius);
-  // Each sample is splatted bilinearly onto the pixels round its scaled
-  // position: the pattern's scale changes smoothly with the wavelength.
+  // Each sample stands for a square of side step_px round its scaled
+  // position; its light goes to the pixels that square overlaps, in
+  // proportion to the overlap (box integration: no blur is added, and the
+  // pattern's scale changes smoothly with the wavelength). Separable.
+  auto overlaps = [&](double p, double step, int& first, std::vector<float>& w) {
+    const double lo = p - 0.5 * step, hi = p + 0.5 * step;
+    first = static_cast<int>(std::floor(lo + 0.5));
+    const int last = static_cast<int>(std::floor(hi + 0.5));
+    w.clear();
+    for (int q = first; q <= last; ++q) {
+      w.push_back(static_cast<float>((std::min(hi, q + 0.5) - std::max(lo, q - 0.5)) / step));
+    }
+  };
+  std::vector<float> wx, wy;
   for (double l : nm) {
     const double step_px = g.step_rad * (l / g.reference_nm) * 180.0 / std::numbers::pi / deg_per_px;
     for (int row = 0; row < g.grid; ++row) {
-      const double fy = (row - g.grid / 2) * step_px;
-      const int y0 = static_cast<int>(std::floor(fy));
-      const float ay = static_cast<float>(fy - y0);
+      int y0 = 0;
+      overlaps((row - g.grid / 2) * step_px, step_px, y0, wy);
       for (int col = 0; col < g.grid; ++col) {
         const float v = g.intensity[static_cast<std::size_t>(row * g.grid + col)];
         if (v == 0.0f) continue;
-        const double fx = (col - g.grid / 2) * step_px;
-        const int x0 = static_cast<int>(std::floor(fx));
-        const float ax = static_cast<float>(fx - x0);
-        auto add = [&](int x, int y, float wgt) {
-          if (std::abs(x) <= radius && std::abs(y) <= radius) k.at(x, y) += v * wgt;
-        };
-        add(x0, y0, (1 - ax) * (1 - ay));
-        add(x0 + 1, y0, ax * (1 - ay));
-        add(x0, y0 + 1, (1 - ax) * ay);
-        add(x0 + 1, y0 + 1, ax * ay);
+        int x0 = 0;
+        overlaps((col - g.grid / 2) * step_px, step_px, x0, wx);
+        for (std::size_t b = 0; b < wy.size(); ++b) {
+          const int y = y0 + static_cast<int>(b);
+          if (std::abs(y) > radius) continue;
+          for (std::size_t a = 0; a < wx.size(); ++a) {
+            const int x = x0 + static_cast<int>(a);
+            if (std::abs(x) <= radius) k.at(x, y) += v * wy[b] * wx[a];
+          }
+        }
       }
     }
   }

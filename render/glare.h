@@ -36,6 +36,7 @@ struct GlareOptions {
 
 // The pattern at the reference wavelength: intensity on a grid x grid lattice
 // of angular step lambda / (grid dx) radians, centred at (grid/2, grid/2),
+// windowed to a disk (0.6 to 1.0 of the inscribed circle, raised cosine) and
 // normalised to sum 1.
 struct GlarePattern {
   int grid = 0;

@@ -178,7 +178,8 @@ Status write_scene_exr(const Scene& scene, const std::string& path) {
   const bool z = !scene.depth_m.empty();
   OIIO::ImageSpec spec(img.width, img.height, z ? 4 : 3, OIIO::TypeHalf);
   spec.channelnames = z ? std::vector<std::string>{"R", "G", "B", "Z"} : std::vector<std::string>{"R", "G", "B"};
-  if (z) spec.channelformats = {OIIO::TypeHalf, OIIO::TypeHalf, OIIO::TypeHalf, OIIO::TypeFloat};
+  // Half floats for depth too: 1 part in 2048 of a distance, far finer than
+  // any layer spacing (diopters), and inf for the sky.
   spec.attribute("compression", "zip");
   std::vector<float> px(static_cast<std::size_t>(img.width) * img.height * spec.nchannels);
   for (std::size_t k = 0; k < static_cast<std::size_t>(img.width) * img.height; ++k) {
