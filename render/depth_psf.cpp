@@ -34,7 +34,8 @@ std::vector<double> gaussian_taps(double mu_px, double sigma_px, int r) {
 
 }  // namespace
 
-DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px, int max_radius_px) {
+DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px, int max_radius_px,
+                   double wide_sigma_px) {
   // Offsets in pixels (x right, y down the image) and merging.
   struct Lobe {
     double weight = 0.0;
@@ -42,8 +43,10 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
     double y_px = 0.0;
   };
   std::map<std::tuple<long, long>, Lobe> impulses;
-  std::map<std::tuple<long, long, long>, Lobe> lobes;  // (x, y, sigma)
-  std::map<long, double> sigma_of;
+  struct Moments {
+    double w = 0.0, x = 0.0, y = 0.0, xx = 0.0, ss = 0.0;
+  };
+  std::map<std::tuple<long, long, long>, Moments> lobes;  // (x, y, sigma) bins
   double extent_px = 0.0;
   double total = 0.0;
   for (const SubAperture& c : aperture.cells) {
@@ -60,13 +63,23 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
       extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 1.0);
     }
     if (c.S > 0.0 && c.sigma_deg > 0.0) {
-      const long sk = std::lround(c.sigma_deg * 1e4);
-      sigma_of[sk] = sk * 1e-4;
-      Lobe& l = lobes[{std::get<0>(key), std::get<1>(key), sk}];
-      l.weight += c.weight * c.S;
-      l.x_px = std::get<0>(key) / 64.0;
-      l.y_px = std::get<1>(key) / 64.0;
-      extent_px = std::max(extent_px, std::max(std::abs(x), std::abs(y)) + 6.0 * sk * 1e-4 / deg_per_px + 1.0);
+      // Scatter lobes are merged when their widths agree to 2% and their
+      // centres fall in one square of a quarter of their width: the merged
+      // lobe keeps the light, the centroid and the second moment (its
+      // variance is the mean sigma^2 plus the spread of the centres, per
+      // axis), so the kernel changes by far less than the person could tell
+      // (psf_width_sd is 15%), while a finely sampled pupil's thousands of
+      // lobes become a few.
+      const double sigma_px = c.sigma_deg / deg_per_px;
+      const long sk = std::lround(std::log(sigma_px) / std::log(1.02));
+      const double cell = std::max(0.25 * sigma_px, 1.0 / 64.0);
+      Moments& m = lobes[{std::lround(x / cell), std::lround(y / cell), sk}];
+      const double wgt = c.weight * c.S;
+      m.w += wgt;
+      m.x += wgt * x;
+      m.y += wgt * y;
+      m.xx += wgt * (x * x + y * y);
+      m.ss += wgt * sigma_px * sigma_px;
     } else if (c.S > 0.0) {
       // Scatter with no spread stays in the direct image.
       Lobe& l = impulses[key];
@@ -80,7 +93,26 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
   out.transmitted = total;
   out.impulses = static_cast<int>(impulses.size());
   out.gaussians = static_cast<int>(lobes.size());
+  std::vector<GaussianLobe> narrow;
+  double wide_extent_px = 0.0;
+  for (const auto& [key, m] : lobes) {
+    GaussianLobe l;
+    l.weight = m.w;
+    l.x_px = m.x / m.w;
+    l.y_px = m.y / m.w;
+    const double spread = std::max(0.0, 0.5 * (m.xx / m.w - l.x_px * l.x_px - l.y_px * l.y_px));
+    l.sigma_px = std::sqrt(m.ss / m.w + spread);
+    const double reach = std::max(std::abs(l.x_px), std::abs(l.y_px)) + 6.0 * l.sigma_px + 1.0;
+    if (l.sigma_px >= wide_sigma_px) {
+      out.wide.push_back(l);
+      wide_extent_px = std::max(wide_extent_px, reach);
+    } else {
+      narrow.push_back(l);
+      extent_px = std::max(extent_px, reach);
+    }
+  }
   const int radius = std::min(max_radius_px, static_cast<int>(std::ceil(extent_px)));
+  out.wide_radius_px = std::min(max_radius_px, static_cast<int>(std::ceil(wide_extent_px)));
   Kernel k = Kernel::zeros(radius);
   auto add = [&](int px, int py, double v) {
     if (std::abs(px) <= radius && std::abs(py) <= radius) k.at(px, py) += static_cast<float>(v);
@@ -97,31 +129,46 @@ DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px
     if (ay > 0) add(ix, iy + 1, l.weight * (1 - ax) * ay);
     if (ax > 0 && ay > 0) add(ix + 1, iy + 1, l.weight * ax * ay);
   }
-  for (const auto& [key, l] : lobes) {
-    const double sigma_px = sigma_of[std::get<2>(key)] / deg_per_px;
-    const auto tx = gaussian_taps(l.x_px, sigma_px, radius);
-    const auto ty = gaussian_taps(l.y_px, sigma_px, radius);
-    // Only the rows and columns where the lobe has mass (6 sigma).
-    const int reach = static_cast<int>(std::ceil(6.0 * sigma_px)) + 1;
-    const int x0 = std::max(-radius, static_cast<int>(std::floor(l.x_px)) - reach);
-    const int x1 = std::min(radius, static_cast<int>(std::ceil(l.x_px)) + reach);
-    const int y0 = std::max(-radius, static_cast<int>(std::floor(l.y_px)) - reach);
-    const int y1 = std::min(radius, static_cast<int>(std::ceil(l.y_px)) + reach);
-    for (int py = y0; py <= y1; ++py) {
-      const double wy = l.weight * ty[static_cast<std::size_t>(py + radius)];
-      if (wy == 0.0) continue;
-      for (int px = x0; px <= x1; ++px) k.at(px, py) += static_cast<float>(wy * tx[static_cast<std::size_t>(px + radius)]);
-    }
-  }
-  // Normalise to sum 1 (the transmitted share is applied once, to the image).
-  const double s = k.sum();
+  draw_lobes(narrow, 1.0, k);
+  // Normalise to sum 1 over both parts (the transmitted share is applied
+  // once, to the image).
+  double s = k.sum();
+  for (const GaussianLobe& l : out.wide) s += l.weight;
   if (s > 0.0) {
     for (float& v : k.w) v = static_cast<float>(v / s);
+    for (GaussianLobe& l : out.wide) l.weight /= s;
   }
   // Exact impulse when everything landed on the centre pixel.
   if (out.impulses <= 1 && out.gaussians == 0 && radius == 0) k.w[0] = 1.0f;
   out.kernel = std::move(k);
   return out;
+}
+
+void draw_lobes(const std::vector<GaussianLobe>& lobes, double factor, Kernel& k) {
+  const int radius = k.radius;
+  for (const GaussianLobe& g : lobes) {
+    const double x_px = g.x_px / factor;
+    const double y_px = g.y_px / factor;
+    // On a grid `factor` times coarser, box-averaged down and bilinearly
+    // interpolated up, a Gaussian gains factor^2 / 12 + factor^2 / 6 of
+    // variance (fine pixels squared): drawn that much narrower, it arrives
+    // with its own width.
+    const double extra = factor > 1.0 ? factor * factor / 4.0 : 0.0;
+    const double sigma_px = std::sqrt(std::max(g.sigma_px * g.sigma_px - extra, 0.25)) / factor;
+    const auto tx = gaussian_taps(x_px, sigma_px, radius);
+    const auto ty = gaussian_taps(y_px, sigma_px, radius);
+    // Only the rows and columns where the lobe has mass (6 sigma).
+    const int reach = static_cast<int>(std::ceil(6.0 * sigma_px)) + 1;
+    const int x0 = std::max(-radius, static_cast<int>(std::floor(x_px)) - reach);
+    const int x1 = std::min(radius, static_cast<int>(std::ceil(x_px)) + reach);
+    const int y0 = std::max(-radius, static_cast<int>(std::floor(y_px)) - reach);
+    const int y1 = std::min(radius, static_cast<int>(std::ceil(y_px)) + reach);
+    for (int py = y0; py <= y1; ++py) {
+      const double wy = g.weight * ty[static_cast<std::size_t>(py + radius)];
+      if (wy == 0.0) continue;
+      for (int px = x0; px <= x1; ++px) k.at(px, py) += static_cast<float>(wy * tx[static_cast<std::size_t>(px + radius)]);
+    }
+  }
 }
 
 }  // namespace catra::render

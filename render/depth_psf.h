@@ -3,6 +3,9 @@
 // light, summed.
 #pragma once
 
+#include <limits>
+#include <vector>
+
 #include "render/aperture.h"
 #include "render/kernel.h"
 
@@ -18,8 +21,21 @@ namespace catra::render {
 // Eq. 4 (2 mm at 1 D: 0.1146 deg).
 glm::dvec2 defocus_offset_deg(glm::dvec2 lens_mm, double defocus_d);
 
+// A scatter lobe: weight, centre and per-axis SD in (fine) pixels.
+struct GaussianLobe {
+  double weight = 0.0;
+  double x_px = 0.0;
+  double y_px = 0.0;
+  double sigma_px = 0.0;
+};
+
 struct DepthPsf {
-  Kernel kernel;            // normalised to sum 1
+  // The kernel and the wide lobes together sum to 1: the kernel holds the
+  // direct light and the narrow lobes; `wide` the lobes of sigma >=
+  // wide_sigma_px, which the renderer convolves on a coarser grid.
+  Kernel kernel;
+  std::vector<GaussianLobe> wide;
+  int wide_radius_px = 0;   // their reach (6 sigma past the farthest centre), fine pixels
   double transmitted = 1.0; // the light that reaches the retina (its sum before normalising)
   int gaussians = 0;        // scatter lobes drawn after merging coincident ones
   int impulses = 0;         // direct-light impulses drawn after merging
@@ -33,6 +49,11 @@ struct DepthPsf {
 // light lands by bilinear splatting (exact for whole-pixel offsets: in focus, a
 // unit impulse). Coincident lobes (offset to 1/64 pixel, same sigma to 1e-4
 // deg) are merged: the "cells with equal PSFs merged into one aperture".
-DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px, int max_radius_px);
+DepthPsf depth_psf(const Aperture& aperture, double defocus_d, double deg_per_px, int max_radius_px,
+                   double wide_sigma_px = std::numeric_limits<double>::infinity());
+
+// Adds lobes to a kernel on a grid `factor` times coarser than the fine
+// pixels their positions and widths are in (factor 1: the fine grid).
+void draw_lobes(const std::vector<GaussianLobe>& lobes, double factor, Kernel& kernel);
 
 }  // namespace catra::render

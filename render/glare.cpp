@@ -130,17 +130,21 @@ Kernel glare_kernel(const GlarePattern& g, const std::vector<double>& nm, double
       w.push_back(static_cast<float>((std::min(hi, q + 0.5) - std::max(lo, q - 0.5)) / step));
     }
   };
-  std::vector<float> wx, wy;
+  // The overlaps depend on the row or the column alone: computed once per
+  // wavelength.
+  std::vector<int> first(static_cast<std::size_t>(g.grid));
+  std::vector<std::vector<float>> over(static_cast<std::size_t>(g.grid));
   for (double l : nm) {
     const double step_px = g.step_rad * (l / g.reference_nm) * 180.0 / std::numbers::pi / deg_per_px;
+    for (int i = 0; i < g.grid; ++i) overlaps((i - g.grid / 2) * step_px, step_px, first[static_cast<std::size_t>(i)], over[static_cast<std::size_t>(i)]);
     for (int row = 0; row < g.grid; ++row) {
-      int y0 = 0;
-      overlaps((row - g.grid / 2) * step_px, step_px, y0, wy);
+      const std::vector<float>& wy = over[static_cast<std::size_t>(row)];
+      const int y0 = first[static_cast<std::size_t>(row)];
       for (int col = 0; col < g.grid; ++col) {
         const float v = g.intensity[static_cast<std::size_t>(row * g.grid + col)];
         if (v == 0.0f) continue;
-        int x0 = 0;
-        overlaps((col - g.grid / 2) * step_px, step_px, x0, wx);
+        const std::vector<float>& wx = over[static_cast<std::size_t>(col)];
+        const int x0 = first[static_cast<std::size_t>(col)];
         for (std::size_t b = 0; b < wy.size(); ++b) {
           const int y = y0 + static_cast<int>(b);
           if (std::abs(y) > radius) continue;

@@ -117,10 +117,12 @@ Result<View> render_view(const Scene& scene, const Aperture& aperture, const Ren
   const int nl = static_cast<int>(info.layers.size());
 
   // The PSF of every layer.
+  const bool coarse = o.coarse_factor > 1;
   const int max_radius = std::max(w, h) / 2;
   std::vector<DepthPsf> psfs(static_cast<std::size_t>(nl));
   parallel_for(nl, threads, [&](int l) {
-    psfs[static_cast<std::size_t>(l)] = depth_psf(aperture, info.layers[static_cast<std::size_t>(l)].defocus_d, info.deg_per_px, max_radius);
+    psfs[static_cast<std::size_t>(l)] = depth_psf(aperture, info.layers[static_cast<std::size_t>(l)].defocus_d, info.deg_per_px, max_radius,
+                                                  coarse ? o.coarse_sigma_px : std::numeric_limits<double>::infinity());
   });
   progress(0.05, "depth PSFs");
 
@@ -147,29 +149,97 @@ Result<View> render_view(const Scene& scene, const Aperture& aperture, const Ren
   // The light and mask sums of the layers copied without convolution.
   std::vector<std::vector<float>> num(3, std::vector<float>(n, 0.0f));
   std::vector<float> den(n, 0.0f);
-  bool any_copied = false;
   int kernel_radius = 0;
   std::vector<int> convolved;
+  std::vector<int> coarse_layers;
+  int coarse_radius = 0;
+  // The coarse grid: each layer's wide lobes convolved with its light and
+  // mask box-averaged by coarse_factor, the sums interpolated back up and
+  // added to num and den.
+  auto add_coarse_scatter = [&](const std::vector<int>& layers, int radius_fine) {
+    const int f = o.coarse_factor;
+    const int wl = (w + f - 1) / f;
+    const int hl = (h + f - 1) / f;
+    const int rl = radius_fine / f + 2;
+    const FftGrid grid(wl, hl, rl);
+    info.coarse_fft_width = grid.padded_width();
+    info.coarse_fft_height = grid.padded_height();
+    const std::size_t nlow = static_cast<std::size_t>(wl) * hl;
+    std::vector<FftGrid::Spectrum> acc(4, FftGrid::Spectrum(grid.spectrum_size()));
+    for (int l : layers) {
+      std::vector<std::vector<float>> low(4, std::vector<float>(nlow, 0.0f));
+      const float inv_area = 1.0f / static_cast<float>(f * f);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::size_t k = static_cast<std::size_t>(y) * w + x;
+          if (layer_of[k] != l) continue;
+          const std::size_t q = static_cast<std::size_t>(y / f) * wl + x / f;
+          low[3][q] += inv_area;
+          for (int c = 0; c < 3; ++c) low[static_cast<std::size_t>(c)][q] += inv_area * plane[static_cast<std::size_t>(c)][k];
+        }
+      }
+      Kernel kl = Kernel::zeros(rl);
+      draw_lobes(psfs[static_cast<std::size_t>(l)].wide, f, kl);
+      std::vector<FftGrid::Spectrum> spec(5);
+      parallel_for(5, threads, [&](int t) {
+        spec[static_cast<std::size_t>(t)] = t == 4 ? grid.kernel_spectrum(kl) : grid.image_spectrum(low[static_cast<std::size_t>(t)].data());
+      });
+      info.forward_ffts += 5;
+      parallel_for(4, threads, [&](int t) { multiply_add(acc[static_cast<std::size_t>(t)], spec[static_cast<std::size_t>(t)], spec[4], nullptr); });
+    }
+    std::vector<std::vector<float>> back(4);
+    parallel_for(4, threads, [&](int t) { back[static_cast<std::size_t>(t)] = grid.inverse(acc[static_cast<std::size_t>(t)]); });
+    info.inverse_ffts += 4;
+    // Bilinear up: fine pixel x's centre is at (x + 0.5) / f - 0.5 coarse pixels.
+    for (int y = 0; y < h; ++y) {
+      const double v = std::clamp((y + 0.5) / f - 0.5, 0.0, hl - 1.0);
+      const int y0 = std::min(static_cast<int>(v), hl - 1);
+      const int y1 = std::min(y0 + 1, hl - 1);
+      const float ay = static_cast<float>(v - y0);
+      for (int x = 0; x < w; ++x) {
+        const double u = std::clamp((x + 0.5) / f - 0.5, 0.0, wl - 1.0);
+        const int x0 = std::min(static_cast<int>(u), wl - 1);
+        const int x1 = std::min(x0 + 1, wl - 1);
+        const float ax = static_cast<float>(u - x0);
+        auto sample = [&](const std::vector<float>& img) {
+          const float a = img[static_cast<std::size_t>(y0) * wl + x0] * (1 - ax) + img[static_cast<std::size_t>(y0) * wl + x1] * ax;
+          const float b = img[static_cast<std::size_t>(y1) * wl + x0] * (1 - ax) + img[static_cast<std::size_t>(y1) * wl + x1] * ax;
+          return a * (1 - ay) + b * ay;
+        };
+        const std::size_t k = static_cast<std::size_t>(y) * w + x;
+        for (int c = 0; c < 3; ++c) num[static_cast<std::size_t>(c)][k] += sample(back[static_cast<std::size_t>(c)]);
+        den[k] += sample(back[3]);
+      }
+    }
+  };
   for (int l = 0; l < nl; ++l) {
     LayerInfo& L = info.layers[static_cast<std::size_t>(l)];
     const DepthPsf& p = psfs[static_cast<std::size_t>(l)];
     L.kernel_radius_px = p.kernel.radius;
     L.impulses = p.impulses;
     L.gaussians = p.gaussians;
-    L.convolved = !(p.kernel.is_identity() && !o.glare);
+    // A kernel that is an impulse at the centre alone (a clear lens in
+    // focus, or one whose only spread is coarse scatter) is a scaling: the
+    // layer is copied, not convolved.
+    const float centre = p.kernel.at(0, 0);
+    const bool impulse = std::abs(p.kernel.sum() - centre) < 1e-12;
+    L.convolved = !(impulse && !o.glare);
     if (L.convolved) {
       convolved.push_back(l);
       kernel_radius = std::max(kernel_radius, p.kernel.radius + glare[0].radius);
     } else {
-      any_copied = true;
       for (std::size_t k = 0; k < n; ++k) {
         if (layer_of[k] != l) continue;
-        den[k] += 1.0f;
-        for (int c = 0; c < 3; ++c) num[static_cast<std::size_t>(c)][k] += plane[static_cast<std::size_t>(c)][k];
+        den[k] += centre;
+        for (int c = 0; c < 3; ++c) num[static_cast<std::size_t>(c)][k] += centre * plane[static_cast<std::size_t>(c)][k];
       }
     }
+    if (!p.wide.empty()) coarse_layers.push_back(l);
+    coarse_radius = std::max(coarse_radius, p.wide_radius_px);
   }
-  (void)any_copied;
+  if (!coarse_layers.empty()) {
+    add_coarse_scatter(coarse_layers, coarse_radius);
+  }
 
   if (!convolved.empty()) {
     const FftGrid grid(w, h, kernel_radius);
@@ -235,9 +305,11 @@ Result<View> render_view(const Scene& scene, const Aperture& aperture, const Ren
     view.image.rgb.assign(n * 3, 0.0f);
     for (std::size_t k = 0; k < n; ++k) {
       for (int c = 0; c < 3; ++c) {
-        // den is 1 everywhere: the layers partition the image.
-        view.image.rgb[k * 3 + c] = e == 1.0 ? num[static_cast<std::size_t>(c)][k]
-                                             : static_cast<float>(e * num[static_cast<std::size_t>(c)][k]);
+        // With copied layers alone den is 1 everywhere (the layers partition
+        // the image), and a clear lens in focus gives the input bit for bit.
+        const float nu = num[static_cast<std::size_t>(c)][k];
+        const float de = den[k];
+        view.image.rgb[k * 3 + c] = (e == 1.0 && de == 1.0f) ? nu : (de > 1e-6f ? static_cast<float>(e * nu / de) : 0.0f);
       }
     }
   }

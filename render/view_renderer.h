@@ -54,6 +54,14 @@ struct RenderOptions {
   GlareOptions glare_options;
   int threads = 0;                 // 0: the machine's cores
   int max_layers = 64;             // beyond it the spacing widens (said in the info)
+  // Scatter lobes of sigma >= coarse_sigma_px are convolved on a grid
+  // coarse_factor times coarser (box-averaged down, bilinear up, each lobe
+  // drawn narrower by the variance that adds, so it arrives with its own
+  // width), which keeps the fine FFT as small as the direct light and glare
+  // need. They are not convolved with the glare, which moves a few percent
+  // of their light by less than their width. coarse_factor 1 turns it off.
+  int coarse_factor = 4;
+  double coarse_sigma_px = 12.0;
   // Called with (fraction done, what is being done).
   std::function<void(double, const std::string&)> progress;
 };
@@ -80,6 +88,8 @@ struct RenderInfo {
   double glare_share[3] = {0.0, 0.0, 0.0};  // light the glare kernel moves off its centre pixel, per channel
   int fft_width = 0;
   int fft_height = 0;
+  int coarse_fft_width = 0;   // 0: no lobe was wide enough for the coarse grid
+  int coarse_fft_height = 0;
   int forward_ffts = 0;
   int inverse_ffts = 0;
   double energy_in[3] = {0.0, 0.0, 0.0};

@@ -98,3 +98,8 @@ target_link_libraries(catra_display_bench PRIVATE catra_display_layout catra_dis
 target_compile_options(catra_display_bench PRIVATE ${CATRA_WARNINGS})
 add_subdirectory(fuzz)
 add_subdirectory(layering)
+
+# The renderer: a 1080p scene with 8 depth layers (issue 14: aim <= 1 s on 2 cores).
+add_executable(catra_render_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/render_bench.cpp)
+target_link_libraries(catra_render_bench PRIVATE catra_render benchmark::benchmark)
+target_compile_options(catra_render_bench PRIVATE ${CATRA_WARNINGS})

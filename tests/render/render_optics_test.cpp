@@ -198,6 +198,7 @@ TEST(Render, RenderEqualsBruteForceNormalisedConvolution) {
   scene.uniform_depth_m = 0.8;
   RenderOptions o;
   o.glare = false;
+  o.coarse_factor = 1;  // every lobe on the fine grid, as the brute force has it
   o.fov_deg = 48 * 0.2;
   auto v = render_view(scene, ap, o);
   ASSERT_TRUE(v.ok());
@@ -212,6 +213,37 @@ TEST(Render, RenderEqualsBruteForceNormalisedConvolution) {
       ASSERT_NEAR(v->image.rgb[k * 3 + c], ap.transmitted_share() * num[k] / den[k], 1e-4) << k;
     }
   }
+}
+
+TEST(Render, CoarseScatterAgreesWithTheFineGrid) {
+  // Wide scatter lobes convolved 4 times coarser: the same view to 1% of
+  // the image's brightest value, and the same light.
+  Eye eye = default_eye();
+  const Aperture ap = aperture_from_eye(eye, 0.05);
+  Scene scene;
+  scene.radiance = random_image(240, 160, 11);
+  for (int y = 60; y < 70; ++y) {
+    for (int x = 100; x < 110; ++x) scene.radiance.at(x, y, 0) = 50.0f;  // a bright patch
+  }
+  scene.depth_m.assign(240 * 160, 3.0f);
+  for (int k = 0; k < 240 * 80; ++k) scene.depth_m[k] = 0.5f;
+  RenderOptions o;
+  o.glare = false;
+  o.fov_deg = 240 * 0.05;  // the default eye's scatter: tens of pixels
+  o.coarse_factor = 1;
+  auto fine = render_view(scene, ap, o);
+  o.coarse_factor = 4;
+  auto coarse = render_view(scene, ap, o);
+  ASSERT_TRUE(fine.ok() && coarse.ok());
+  ASSERT_GT(coarse->info.coarse_fft_width, 0);  // the coarse grid was used
+  EXPECT_LT(coarse->info.fft_width, fine->info.fft_width);
+  double peak = 0.0, worst = 0.0;
+  for (std::size_t k = 0; k < fine->image.rgb.size(); ++k) {
+    peak = std::max(peak, double(fine->image.rgb[k]));
+    worst = std::max(worst, std::abs(double(fine->image.rgb[k]) - coarse->image.rgb[k]));
+  }
+  EXPECT_LT(worst, 0.01 * peak);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(coarse->info.energy_out[c] / fine->info.energy_out[c], 1.0, 2e-3);
 }
 
 TEST(Render, DepthLayersOnlyWhereTheSceneHasDepth) {
