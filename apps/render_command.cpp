@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +21,7 @@
 #include "engine/optics/prototype.h"
 #include "observers/eye.h"
 #include "observers/truth_maps.h"
+#include "render/image_compare.h"
 #include "render/scene_io.h"
 #include "render/view_renderer.h"
 
@@ -27,7 +29,7 @@ namespace catra {
 namespace {
 
 struct RenderArgs {
-  std::string maps, eye, prototype, image, depth, out;
+  std::string maps, eye, prototype, image, depth, out, compare_to;
   double depth_m = 0.0;
   double accommodation_d = 0.0;
   double fov_deg = 40.0;
@@ -115,6 +117,17 @@ int run_render(const RenderArgs& a) {
     scene.depth_m.clear();
     scene.uniform_depth_m = a.depth_m;
   }
+  std::optional<render::Image> reference;
+  if (!a.compare_to.empty()) {
+    auto ref = render::load_scene(a.compare_to, "");
+    if (!ref.ok()) return bad(ref.error().message);
+    if (ref->scene.radiance.width != scene.radiance.width || ref->scene.radiance.height != scene.radiance.height) {
+      return bad(a.compare_to + ": the reference is " + std::to_string(ref->scene.radiance.width) + " x " +
+                 std::to_string(ref->scene.radiance.height) + ", the scene " + std::to_string(scene.radiance.width) + " x " +
+                 std::to_string(scene.radiance.height));
+    }
+    reference = std::move(ref->scene.radiance);
+  }
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) {
@@ -159,6 +172,16 @@ int run_render(const RenderArgs& a) {
     meta["warnings"] = {"scatter unknown: the maps hold attenuation but no PSF, so the light the cataract takes is "
                         "taken from the view and none of it is spread as a halo"};
   }
+  std::optional<render::Similarity> similarity;
+  if (reference) {
+    auto sim = render::compare_views(view->image, *reference, a.exposure_stops);
+    if (!sim.ok()) return bad(a.compare_to + ": " + sim.error().message);
+    similarity = sim.value();
+    meta["compared_to"] = {{"file", a.compare_to},
+                           {"exposure_stops", a.exposure_stops},
+                           {"psnr_db", std::isinf(similarity->psnr_db) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(similarity->psnr_db)},
+                           {"ssim", similarity->ssim}};
+  }
   const std::string exr = (std::filesystem::path(a.out) / "view.exr").string();
   const std::string png = (std::filesystem::path(a.out) / "view.png").string();
   const std::string side = (std::filesystem::path(a.out) / "side-by-side.png").string();
@@ -176,7 +199,10 @@ int run_render(const RenderArgs& a) {
     }
   }
   if (a.side_by_side) {
-    if (Status s = render::write_side_by_side_png(scene.radiance, view->image, a.exposure_stops, side); !s.ok()) {
+    std::vector<const render::Image*> panels = {&scene.radiance};
+    if (reference) panels.push_back(&*reference);
+    panels.push_back(&view->image);
+    if (Status s = render::write_side_by_side_png(panels, a.exposure_stops, side); !s.ok()) {
       std::cerr << "catra render: " << s.error().message << "\n";
       return kExitFailure;
     }
@@ -198,6 +224,10 @@ int run_render(const RenderArgs& a) {
                   100 * info.glare_share[1], 100 * info.glare_share[2]);
     }
     std::printf("; %.2f s\n", seconds);
+    if (similarity) {
+      std::printf("catra render: against %s (sRGB at %+.1f stops): PSNR %.2f dB, SSIM %.4f\n", a.compare_to.c_str(),
+                  a.exposure_stops, similarity->psnr_db, similarity->ssim);
+    }
     if (!info.scatter_known) std::printf("catra render: warning: scatter unknown (the maps hold no PSF): no halo drawn\n");
     std::printf("catra render: wrote %s, %s%s%s, %s\n", exr.c_str(), png.c_str(), a.side_by_side ? ", " : "",
                 a.side_by_side ? side.c_str() : "", json.c_str());
@@ -224,7 +254,9 @@ CommandRun add_render_command(CLI::App& app) {
   cmd->add_option("--fov-deg", a->fov_deg, "Horizontal field of view of the image, degrees")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->add_flag("--glare,!--no-glare", a->glare, "Add the aperture's diffraction glare (on by default; its share is printed)");
-  cmd->add_flag("--side-by-side", a->side_by_side, "Also write side-by-side.png: the input | the view");
+  cmd->add_flag("--side-by-side", a->side_by_side, "Also write side-by-side.png: the input | the view (| --compare-to's image before the view)");
+  cmd->add_option("--compare-to", a->compare_to,
+                  "A reference view (e.g. one rendered from the eye file): PSNR and SSIM of this view against it, as 8-bit sRGB at --exposure-stops");
   cmd->add_option("--exposure-stops", a->exposure_stops, "PNG only: scale the linear light by 2^stops before sRGB")->capture_default_str();
   cmd->add_option("--stiles-crawford-rho", a->rho, "With --maps: the Stiles-Crawford coefficient, per mm^2 (a person's own is not measured)")
       ->capture_default_str();

@@ -6,6 +6,6 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 catra_library(catra_render render
-  SOURCES aperture.cpp kernel.cpp depth_psf.cpp glare.cpp fft_grid.cpp view_renderer.cpp scene_io.cpp
+  SOURCES aperture.cpp kernel.cpp depth_psf.cpp glare.cpp fft_grid.cpp view_renderer.cpp scene_io.cpp image_compare.cpp
   DEPS catra_observers catra_engine_core
   PRIVATE_DEPS PkgConfig::FFTW3F OpenImageIO::OpenImageIO Threads::Threads)

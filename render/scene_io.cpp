@@ -153,22 +153,25 @@ Status write_srgb_png(const Image& image, double exposure_stops, const std::stri
   return write_png8(image.width, image.height, to_srgb8(image, exposure_stops), path);
 }
 
-Status write_side_by_side_png(const Image& left, const Image& right, double exposure_stops, const std::string& path) {
+Status write_side_by_side_png(const std::vector<const Image*>& images, double exposure_stops, const std::string& path) {
   constexpr int kGap = 8;
-  const int w = left.width + kGap + right.width;
-  const int h = std::max(left.height, right.height);
+  int w = 0, h = 0;
+  for (const Image* im : images) {
+    w += im->width + (w > 0 ? kGap : 0);
+    h = std::max(h, im->height);
+  }
   std::vector<unsigned char> px(static_cast<std::size_t>(w) * h * 3, 128);
-  const auto a = to_srgb8(left, exposure_stops);
-  const auto b = to_srgb8(right, exposure_stops);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < left.width && y < left.height; ++x) {
-      for (int c = 0; c < 3; ++c) px[(static_cast<std::size_t>(y) * w + x) * 3 + c] = a[(static_cast<std::size_t>(y) * left.width + x) * 3 + c];
-    }
-    for (int x = 0; x < right.width && y < right.height; ++x) {
-      for (int c = 0; c < 3; ++c) {
-        px[(static_cast<std::size_t>(y) * w + left.width + kGap + x) * 3 + c] = b[(static_cast<std::size_t>(y) * right.width + x) * 3 + c];
+  int left = 0;
+  for (const Image* im : images) {
+    const auto codes = to_srgb8(*im, exposure_stops);
+    for (int y = 0; y < im->height; ++y) {
+      for (int x = 0; x < im->width; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          px[(static_cast<std::size_t>(y) * w + left + x) * 3 + c] = codes[(static_cast<std::size_t>(y) * im->width + x) * 3 + c];
+        }
       }
     }
+    left += im->width + kGap;
   }
   return write_png8(w, h, px, path);
 }

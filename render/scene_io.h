@@ -30,8 +30,9 @@ Result<LoadedScene> load_scene(const std::string& image_path, const std::string&
 Status write_view_exr(const Image& view, const std::vector<std::pair<std::string, std::string>>& attributes,
                       const std::string& path);
 Status write_srgb_png(const Image& image, double exposure_stops, const std::string& path);
-// The input and the view side by side, 8 px of grey between, sRGB PNG.
-Status write_side_by_side_png(const Image& left, const Image& right, double exposure_stops, const std::string& path);
+// Images side by side (the input | the view, or input | reference | view),
+// 8 px of grey between, sRGB PNG.
+Status write_side_by_side_png(const std::vector<const Image*>& images, double exposure_stops, const std::string& path);
 // Scenes are written by the example-scene maker: RGB float plus a Z channel.
 Status write_scene_exr(const Scene& scene, const std::string& path);
 
