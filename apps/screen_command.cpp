@@ -29,6 +29,7 @@
 #include "engine/session/session_log.h"
 #include "engine/session/session_runner.h"
 #include "observers/eye.h"
+#include "observers/camera_observer.h"
 #include "observers/standard_observer.h"
 
 namespace catra {
@@ -125,8 +126,9 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
 }
 
 int run_screen(const ScreenArgs& a) {
-  if (a.observer != "simulated" && a.observer != "simulated-through-display" && a.observer != "human") {
-    return bad_input("--observer: must be simulated, simulated-through-display or human (got \"" + a.observer + "\")");
+  if (a.observer != "simulated" && a.observer != "simulated-through-display" && a.observer != "human" &&
+      a.observer != "camera") {
+    return bad_input("--observer: must be simulated, simulated-through-display, human or camera (got \"" + a.observer + "\")");
   }
   if (!a.display.empty() && a.display != "none" && a.display != "offscreen" && a.display != "window") {
     return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
@@ -290,6 +292,9 @@ int run_screen(const ScreenArgs& a) {
     return bad_input("--observer simulated-through-display: reads the captured frames of --display offscreen (got --display " +
                      display_kind + ")");
   }
+  if (observer_kind == "camera" && display_kind != "none") {
+    return bad_input("--observer camera: answers from what the direct display reports (got --display " + display_kind + ")");
+  }
   if (observer_kind == "human") eye.name = "person";
   LayoutOptions layout_options;
   layout_options.slice_s = a.slice_ms / 1000.0;
@@ -324,6 +329,9 @@ int run_screen(const ScreenArgs& a) {
     observer = wrapper.get();
   } else if (observer_kind == "human") {
     wrapper = std::make_unique<HumanObserver>(*window, std::cout);
+    observer = wrapper.get();
+  } else if (observer_kind == "camera") {
+    wrapper = std::make_unique<CameraObserver>(eye, proto, options.seed);
     observer = wrapper.get();
   }
   SessionRunner runner(*strategy.value(), *display, *observer, log.get(), options);
@@ -381,7 +389,8 @@ CommandRun add_screen_command(CLI::App& app) {
                                                "maps, map images and session log");
   cmd->add_option("--observer", a->observer,
                   "simulated (the eye file's person, direct) | simulated-through-display (the same person sees only "
-                  "the frames captured offscreen) | human (a person at the keypad, --display window)")
+                  "the frames captured offscreen) | human (a person at the keypad, --display window) | camera (a simulated "
+                  "camera behind the eye file's lens that answers by measuring its pictures: the paper's section 5.1)")
       ->capture_default_str();
   cmd->add_option("--eye", a->eye, "Eye file of the simulated person (default: the built-in default eye)");
   cmd->add_option("--prototype", a->prototype, "dual_lcd | dlp_mask | phone | a prototype TOML file")->capture_default_str();

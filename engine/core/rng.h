@@ -21,6 +21,7 @@ enum class RngComponent : std::uint64_t {
   kObserverDrift = 3,
   kStrategy = 4,
   kCohort = 5,
+  kCameraNoise = 6,  // observers/camera_observer.cpp: the sensor's photon and read noise
 };
 
 class Rng {
