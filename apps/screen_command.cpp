@@ -134,6 +134,10 @@ int run_screen(const ScreenArgs& a) {
     return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
   }
   if (!(a.slice_ms > 0.0)) return bad_input("--slice-ms: must be > 0");
+  // Checked before the session folder is made (nothing is written for bad input).
+  if (a.observer == "camera" && !a.display.empty() && a.display != "none") {
+    return bad_input("--observer camera: answers from what the direct display reports (got --display " + a.display + ")");
+  }
   std::string observer_kind = a.observer;
   std::string dir;
   Prototype proto;

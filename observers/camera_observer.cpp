@@ -27,9 +27,8 @@ std::vector<double> taps(double mu, double sigma, int r) {
   return t;
 }
 
-// Poisson(mean): inversion for small means, the normal approximation (to
-// within its rounding) from 30 on; one uniform and one normal per call, so
-// the stream is the same whatever the means.
+// Poisson(mean) by inversion of the uniform u (means below 30: expose()
+// takes the normal approximation from there on).
 double poisson(double mean, double u, double z) {
   if (mean <= 0.0) return 0.0;
   if (mean >= 30.0) return std::max(0.0, std::round(mean + std::sqrt(mean) * z));
@@ -67,7 +66,16 @@ CameraObserver::Light CameraObserver::trace(glm::dvec2 nominal_mm, double radius
   const int n = std::max(p_.samples_across, 2);
   const double h = 2.0 * radius_mm / n;
   Light light;
-  std::map<long, double> lobes;  // sigma to 1e-3 deg -> weight
+  // Scatter lobes by width, in bins of 2% (a person tells widths apart at
+  // 15%): each bin keeps its light and its mean sigma^2, so the picture's
+  // second moment is exact, and a footprint over a soft edge gives a few
+  // lobes, not one per sample.
+  std::map<long, std::pair<double, double>> lobes;  // bin -> (sum s, sum s sigma^2)
+  auto add_lobe = [&](double s, double sigma) {
+    auto& [w, ws2] = lobes[std::lround(std::log(sigma) / std::log(1.02))];
+    w += s;
+    ws2 += s * sigma * sigma;
+  };
   int samples = 0;
   for (int b = 0; b < n; ++b) {
     for (int a = 0; a < n; ++a) {
@@ -84,7 +92,7 @@ CameraObserver::Light CameraObserver::trace(glm::dvec2 nominal_mm, double radius
       light.direct += f.t;
       if (f.s > 0.0) {
         if (f.sigma_deg > 0.0) {
-          lobes[std::lround(f.sigma_deg * 1e3)] += f.s;
+          add_lobe(f.s, f.sigma_deg);
         } else {
           light.direct += f.s;
         }
@@ -97,10 +105,13 @@ CameraObserver::Light CameraObserver::trace(glm::dvec2 nominal_mm, double radius
     const LensPoint f = lens_at(eye_, centre);
     const bool inside = clear || glm::length(centre) <= eye_.pupil_radius_mm;
     light.direct = inside ? (clear ? 1.0 : f.t) : 0.0;
-    if (inside && !clear && f.s > 0.0) lobes[std::lround(f.sigma_deg * 1e3)] += f.s;
+    if (inside && !clear && f.s > 0.0) {
+      if (f.sigma_deg > 0.0) add_lobe(f.s, f.sigma_deg);
+      else light.direct += f.s;
+    }
   }
   light.direct /= samples;
-  for (const auto& [k, w] : lobes) light.lobes.push_back({w / samples, k * 1e-3});
+  for (const auto& [k, m] : lobes) light.lobes.push_back({m.first / samples, std::sqrt(m.second / m.first)});
   return light;
 }
 
@@ -130,11 +141,17 @@ SensorPicture CameraObserver::expose(const std::vector<double>& mean_e, int r, R
   const double max_dn = std::ldexp(1.0, p_.bits) - 1.0;
   const double gain = p_.full_well_e / (max_dn - p_.black_level_dn);  // electrons per DN
   for (std::size_t k = 0; k < mean_e.size(); ++k) {
-    const double u = rng.uniform();
-    const double z = rng.normal();
-    const double read = rng.normal() * p_.read_noise_e;
-    const double electrons = std::min(poisson(mean_e[k], u, z), p_.full_well_e);
-    const double dn = std::clamp(std::round((electrons + read) / gain) + p_.black_level_dn, 0.0, max_dn);
+    // From 30 electrons on, photon and read noise together are one normal
+    // of variance mean + read^2 (the Poisson's normal approximation); below,
+    // the Poisson by inversion of one uniform, and the read noise apart.
+    const double mean = mean_e[k];
+    double signal;
+    if (mean >= 30.0) {
+      signal = std::min(std::max(0.0, mean + std::sqrt(mean + p_.read_noise_e * p_.read_noise_e) * rng.normal()), p_.full_well_e);
+    } else {
+      signal = poisson(mean, rng.uniform(), 0.0) + rng.normal() * p_.read_noise_e;
+    }
+    const double dn = std::clamp(std::round(signal / gain) + p_.black_level_dn, 0.0, max_dn);
     pic.e[k] = (dn - p_.black_level_dn) * gain;
     if (dn >= max_dn) pic.e[k] = std::numeric_limits<double>::infinity();  // clipped: marked for HDR
   }
@@ -247,19 +264,25 @@ Response CameraObserver::respond(const Presented& pr, int trial_index) {
       std::vector<double> image(pattern.size(), 0.0);
       auto blur_add = [&](double weight, double sigma_px) {
         // Separable Gaussian over the window, evaluated within it.
+        // (Taps beyond 6 sigma, 1.5e-8 of the peak, are left out.)
         const auto t = taps(0.0, sigma_px, 2 * rw);
+        const int reach = std::min(2 * rw, static_cast<int>(std::ceil(6.0 * sigma_px)) + 1);
         std::vector<double> tmp(pattern.size(), 0.0);
         for (int y = 0; y < side; ++y) {
           for (int x = 0; x < side; ++x) {
             double acc = 0.0;
-            for (int u = 0; u < side; ++u) acc += pattern[static_cast<std::size_t>(y * side + u)] * t[static_cast<std::size_t>(x - u + 2 * rw)];
+            for (int u = std::max(0, x - reach); u <= std::min(side - 1, x + reach); ++u) {
+              acc += pattern[static_cast<std::size_t>(y * side + u)] * t[static_cast<std::size_t>(x - u + 2 * rw)];
+            }
             tmp[static_cast<std::size_t>(y * side + x)] = acc;
           }
         }
         for (int y = 0; y < side; ++y) {
           for (int x = 0; x < side; ++x) {
             double acc = 0.0;
-            for (int v = 0; v < side; ++v) acc += tmp[static_cast<std::size_t>(v * side + x)] * t[static_cast<std::size_t>(y - v + 2 * rw)];
+            for (int v = std::max(0, y - reach); v <= std::min(side - 1, y + reach); ++v) {
+              acc += tmp[static_cast<std::size_t>(v * side + x)] * t[static_cast<std::size_t>(y - v + 2 * rw)];
+            }
             image[static_cast<std::size_t>(y * side + x)] += weight * field_e * s.luminance_rel * acc;
           }
         }

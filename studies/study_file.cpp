@@ -93,6 +93,12 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     auto proto = load_prototype(p);
     if (!proto.ok()) return t.error("prototypes", proto.error().message);
   }
+  auto observer = t.string("observer");
+  CATRA_TRY(observer);
+  s.observer = observer.value().value_or("simulated");
+  if (s.observer != "simulated" && s.observer != "camera") {
+    return t.error("observer", "must be \"simulated\" or \"camera\" (got \"" + s.observer + "\")");
+  }
   auto reps = t.integer("repetitions");
   CATRA_TRY(reps);
   s.repetitions = reps.value().value_or(1);

@@ -51,6 +51,10 @@ struct StudySpec {
   CohortSpec cohort;
   std::vector<std::string> strategies;
   std::vector<std::string> prototypes;
+  // Who answers: "simulated" (the standard observer and its variants,
+  // observers/standard_observer.h) or "camera" (observers/camera_observer.h,
+  // the paper's section 5.1).
+  std::string observer = "simulated";
   int repetitions = 1;
   std::vector<int> budget_responses;
   std::vector<double> budget_minutes;

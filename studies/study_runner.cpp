@@ -29,6 +29,7 @@
 #include "engine/session/folder_lock.h"
 #include "engine/session/session_runner.h"
 #include "observers/eye_toml.h"
+#include "observers/camera_observer.h"
 #include "observers/standard_observer.h"
 #include "observers/truth_maps.h"
 
@@ -134,7 +135,9 @@ ordered_json run_job(const StudySpec& spec, const StudyJob& job, const CohortMem
   auto strategy = make_strategy(proto, options);
   CATRA_CHECK(strategy.ok(), "strategies are checked when the study file is read");
   DirectDisplay display(proto);
-  StandardObserver observer(member.eye, proto, options.seed);
+  StandardObserver standard(member.eye, proto, options.seed);
+  CameraObserver camera(member.eye, proto, options.seed);
+  Observer& observer = spec.observer == "camera" ? static_cast<Observer&>(camera) : static_cast<Observer&>(standard);
   SessionRunner runner(*strategy.value(), display, observer, nullptr, options);
 
   ordered_json checkpoints = ordered_json::array();
@@ -159,6 +162,7 @@ ordered_json run_job(const StudySpec& spec, const StudyJob& job, const CohortMem
   j["job"] = job.index;
   j["member"] = member.id;
   j["member_index"] = member.index;
+  j["observer"] = spec.observer;
   j["type"] = cataract_type_name(member.type);
   j["age_years"] = member.age_years;
   j["log_straylight"] = member.log_straylight;

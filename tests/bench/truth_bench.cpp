@@ -5,6 +5,8 @@
 #include "display/layout/direct_display.h"
 #include "engine/procedures/strategy.h"
 #include "engine/session/session_log.h"
+#include "engine/optics/geometry.h"
+#include "observers/camera_observer.h"
 #include "observers/lens_field.h"
 #include "observers/standard_observer.h"
 #include "observers/truth_maps.h"
@@ -76,6 +78,35 @@ types = { nuclear = 0.3, cortical = 0.2, posterior_subcapsular = 0.15, mixed = 0
   state.counters["sessions_per_s"] = benchmark::Counter(static_cast<double>(sessions), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_StudySessionsPaperPhone)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace catra
+
+namespace catra {
+namespace {
+
+// The camera observer's trial (issue 14: aim <= 20 ms): each task on the
+// default eye through the dual LCD, a beam over the nucleus's edge.
+void BM_CameraTrial(benchmark::State& state, Task task) {
+  const Prototype p = *builtin_prototype("dual_lcd");
+  CameraObserver camera(default_eye(), p, 1);
+  Presented pr;
+  pr.stimulus.task = task;
+  pr.stimulus.ring_radius_mm = 1.5;
+  pr.stimulus.contrast = 0.2;
+  pr.stimulus.model_beta = 0.3;
+  pr.stimulus.model_sigma_deg = 1.0;
+  pr.lens_xy_mm = {0.9, 0.3};
+  pr.reference_lens_xy_mm = {-0.5, 0.0};
+  pr.beam_radius_mm = pr.reference_beam_radius_mm = beam_radius_mm(p, 0);
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(camera.respond(pr, k++));
+}
+BENCHMARK_CAPTURE(BM_CameraTrial, pupil, Task::kPupil)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CameraTrial, scan, Task::kScan)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CameraTrial, brightness, Task::kBrightness)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CameraTrial, contrast, Task::kContrast)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CameraTrial, psf, Task::kPsf)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace catra

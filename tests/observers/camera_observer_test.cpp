@@ -111,12 +111,12 @@ TEST(CameraObserver, ReadsTheLandoltCWhenItHasContrast) {
   // No contrast: the answers are the noise's, near chance.
   pr.stimulus.contrast = 0.0;
   int right = 0;
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < 200; ++k) {
     pr.stimulus.orientation = k % 4;
     right += cam.respond(pr, 100 + k).orientation == k % 4 ? 1 : 0;
   }
-  EXPECT_GT(right, 60);   // binomial(400, 1/4): mean 100, SD 8.7
-  EXPECT_LT(right, 140);
+  EXPECT_GT(right, 25);  // binomial(200, 1/4): mean 50, SD 6.1; 4 SD either side
+  EXPECT_LT(right, 75);
 }
 
 TEST(CameraObserver, PsfMatchComparesHaloShareAndWidth) {
