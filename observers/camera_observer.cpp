@@ -27,11 +27,10 @@ std::vector<double> taps(double mu, double sigma, int r) {
   return t;
 }
 
-// Poisson(mean) by inversion of the uniform u (means below 30: expose()
+// Poisson(mean) by inversion of the uniform u; for means below 30 (expose()
 // takes the normal approximation from there on).
-double poisson(double mean, double u, double z) {
+double poisson(double mean, double u) {
   if (mean <= 0.0) return 0.0;
-  if (mean >= 30.0) return std::max(0.0, std::round(mean + std::sqrt(mean) * z));
   double p = std::exp(-mean), cdf = p;
   int k = 0;
   while (u > cdf && k < 200) {
@@ -149,7 +148,7 @@ SensorPicture CameraObserver::expose(const std::vector<double>& mean_e, int r, R
     if (mean >= 30.0) {
       signal = std::min(std::max(0.0, mean + std::sqrt(mean + p_.read_noise_e * p_.read_noise_e) * rng.normal()), p_.full_well_e);
     } else {
-      signal = poisson(mean, rng.uniform(), 0.0) + rng.normal() * p_.read_noise_e;
+      signal = poisson(mean, rng.uniform()) + rng.normal() * p_.read_noise_e;
     }
     const double dn = std::clamp(std::round(signal / gain) + p_.black_level_dn, 0.0, max_dn);
     pic.e[k] = (dn - p_.black_level_dn) * gain;

@@ -14,13 +14,8 @@ struct Kernel {
   float& at(int dx, int dy) { return w[static_cast<std::size_t>((dy + radius) * side() + (dx + radius))]; }
   float at(int dx, int dy) const { return w[static_cast<std::size_t>((dy + radius) * side() + (dx + radius))]; }
   double sum() const;
-  // A unit impulse at the centre: convolving with it changes nothing.
-  bool is_identity() const;
   static Kernel zeros(int radius);
   static Kernel identity();
 };
-
-// The convolution of two kernels (brute force; small kernels).
-Kernel convolve_kernels(const Kernel& a, const Kernel& b);
 
 }  // namespace catra::render
