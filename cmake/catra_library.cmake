@@ -31,7 +31,8 @@ function(catra_header_library name folder)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   catra_include_root(${name} ${folder} root)
   add_library(${name} INTERFACE)
-  target_include_directories(${name} INTERFACE "${root}")
+  # Built: the include root; installed: include/catra, which holds FOLDER.
+  target_include_directories(${name} INTERFACE "$<BUILD_INTERFACE:${root}>" "$<INSTALL_INTERFACE:include/catra>")
   target_link_libraries(${name} INTERFACE ${ARG_DEPS})
 endfunction()
 
@@ -39,7 +40,9 @@ function(catra_library name folder)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   catra_include_root(${name} ${folder} root)
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC "${root}")
+  # Built: the include root; installed (cmake/install.cmake): include/catra,
+  # which holds FOLDER's headers at the same relative paths.
+  target_include_directories(${name} PUBLIC "$<BUILD_INTERFACE:${root}>" "$<INSTALL_INTERFACE:include/catra>")
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_options(${name} PRIVATE ${CATRA_WARNINGS})
 endfunction()
