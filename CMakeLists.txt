@@ -47,6 +47,7 @@ add_subdirectory(display)
 add_subdirectory(studies)
 add_subdirectory(apps)
 add_subdirectory(examples/scenes)
+include(cmake/install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -78,6 +78,13 @@ if(Python3_FOUND)
   set_tests_properties(Docs.LinksStayInTheRepository PROPERTIES LABELS docs)
 endif()
 
+# An installed catra: `cmake --install` into a fresh prefix, then a project
+# of its own builds against find_package(catra) and runs (tests/install/).
+add_test(NAME Install.AConsumerBuildsAgainstTheInstalledPackage
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_work)
+set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES LABELS "apps;slow")
+
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)
 target_link_libraries(catra_bench PRIVATE catra_studies catra_engine_session catra_observers catra_display_layout benchmark::benchmark)
