@@ -47,7 +47,14 @@ add_subdirectory(display)
 add_subdirectory(studies)
 add_subdirectory(apps)
 add_subdirectory(examples/scenes)
+# The Python bindings (python/), not in the sanitizer and fuzzing builds: an
+# instrumented extension cannot load into an uninstrumented python3.
+option(CATRA_PYTHON "build the Python bindings of the planner (pybind11)" ON)
+if(CATRA_PYTHON AND NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize" AND NOT CATRA_FUZZ)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
+include(cmake/package.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

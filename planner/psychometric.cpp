@@ -84,6 +84,17 @@ class WeibullLinear final : public TwoOutcomeFunction {
   }
 };
 
+// The questplus package's scale "log10" (x and t in log10 units):
+// p0 = 1 - d - (1 - g - d) exp(-10^(b (x - t))), i.e. Eq. 11 with b / 20 for b.
+class WeibullLog10 final : public TwoOutcomeFunction {
+ public:
+  WeibullLog10() : TwoOutcomeFunction({"threshold", "slope", "lower_asymptote", "lapse_rate"}, {"intensity"}) {}
+  void probabilities(const double* th, const double* x, double* p) const override {
+    const double g = th[2], d = th[3];
+    two_outcomes(1.0 - d - (1.0 - g - d) * std::exp(-std::pow(10.0, th[1] * (x[0] - th[0]))), p);
+  }
+};
+
 struct Entry {
   const char* name;
   std::function<std::unique_ptr<PsychometricFunction>()> make;
@@ -96,6 +107,7 @@ const std::vector<Entry>& registry() {
       {"csf_weibull_db", [] { return std::make_unique<CsfWeibullDb>(); }},
       {"logistic", [] { return std::make_unique<Logistic>(); }},
       {"weibull", [] { return std::make_unique<WeibullLinear>(); }},
+      {"weibull_log10", [] { return std::make_unique<WeibullLog10>(); }},
   };
   return r;
 }

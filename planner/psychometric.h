@@ -16,6 +16,9 @@
 //                   p0 = g + (1 - g - d) / (1 + exp(-slope (x - threshold)))
 //   weibull         threshold, slope, g, d; intensity x >= 0 (linear units):
 //                   p0 = g + (1 - g - d) (1 - exp(-(x / threshold)^slope))
+//   weibull_log10   threshold, slope, g, d; intensity x in log10 units (the
+//                   questplus package's scale "log10"):
+//                   p0 = 1 - d - (1 - g - d) exp(-10^(slope (x - threshold)))
 #pragma once
 
 #include <memory>

@@ -16,6 +16,13 @@ packages=(
   libgl-dev libegl-dev libopengl-dev libgl1-mesa-dri libglx-mesa0 libegl-mesa0
   xvfb xauth xdotool
   gnuplot-nox fonts-dejavu-core python3
+  # The Python bindings (python/): pybind11 and the headers of Debian's
+  # python3; numpy for their arrays; questplus, the reference they replay
+  # Watson's examples against (tests/python/).
+  pybind11-dev python3-dev python3-numpy python3-questplus
+  # catra report: headless Chromium prints the page to PDF and screenshots it
+  # (tests/apps/report_*); poppler's pdftoppm turns the PDF into pictures.
+  chromium poppler-utils
 )
 # scripts/sanitize.sh and scripts/fuzz.sh: clang with its sanitizer and
 # libFuzzer runtimes, and llvm-symbolizer for readable reports.

@@ -80,10 +80,34 @@ endif()
 
 # An installed catra: `cmake --install` into a fresh prefix, then a project
 # of its own builds against find_package(catra) and runs (tests/install/).
-add_test(NAME Install.AConsumerBuildsAgainstTheInstalledPackage
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/install_work)
-set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES LABELS "apps;slow")
+# Not in the sanitizer build, whose static libraries need the sanitizer
+# runtimes at every link.
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME Install.AConsumerBuildsAgainstTheInstalledPackage
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/install_work "$<IF:$<TARGET_EXISTS:catra_python_planner>,python,no-python>")
+  set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES LABELS "apps;slow")
+endif()
+
+# The Python bindings (python/) against Debian's questplus, from the build
+# tree: Watson's five examples trial by trial, the low-level API, errors.
+if(TARGET catra_python_planner)
+  add_test(NAME Python.BindingsReplayWatsonsExamplesAsQuestplusDoes
+           COMMAND /usr/bin/python3 -W ignore::DeprecationWarning -m unittest -v test_bindings
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.BindingsReplayWatsonsExamplesAsQuestplusDoes PROPERTIES
+    LABELS "planner;slow"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATRA_GOLDEN_QUEST=${CMAKE_CURRENT_SOURCE_DIR}/golden/quest;PYTHONDONTWRITEBYTECODE=1")
+  # The PsychoPy-style example (examples/python/) runs with its simulated
+  # observer (threshold -22 dB) and lands near it after 40 trials.
+  add_test(NAME Python.TheExampleExperimentRunsSimulated
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/python/psychopy_contrast_threshold.py
+                   --trials 40 --true-threshold -22)
+  set_tests_properties(Python.TheExampleExperimentRunsSimulated PROPERTIES
+    LABELS planner
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+    PASS_REGULAR_EXPRESSION "threshold -2[0-4]\\.[0-9] dB \\(SD [0-9.]+\\), slope")
+endif()
 
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)

@@ -22,7 +22,7 @@ double first(const PsychometricFunction& f, std::vector<double> theta, std::vect
 
 TEST(Psychometric, RegistryKnowsTheBuiltInsAndRejectsOthers) {
   const std::vector<std::string> names = psychometric_names();
-  EXPECT_EQ(names, (std::vector<std::string>{"weibull_db", "normal_cdf", "csf_weibull_db", "logistic", "weibull"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"weibull_db", "normal_cdf", "csf_weibull_db", "logistic", "weibull", "weibull_log10"}));
   for (const std::string& n : names) {
     auto f = make_psychometric(n);
     ASSERT_TRUE(f.ok());
@@ -75,6 +75,20 @@ TEST(Psychometric, WeibullLinear) {
   auto f = make("weibull");
   EXPECT_NEAR(first(*f, {2, 3, 0.5, 0.02}, {1}), 0.556401486759394, 1e-14);
   EXPECT_NEAR(first(*f, {2, 3, 0.5, 0.02}, {0}), 0.5, 1e-15);
+}
+
+// The questplus package's Weibull on scale "log10": its exponent
+// 10^(b (x - t)) equals weibull_db's 10^(b (x' - t') / 20) when x' - t' =
+// 20 (x - t), so each value is checked against weibull_db at that point.
+TEST(Psychometric, WeibullLog10IsWeibullDbOnTwentyTimesTheDistance) {
+  auto f = make("weibull_log10");
+  auto db = make("weibull_db");
+  EXPECT_EQ(f->parameter_names(), (std::vector<std::string>{"threshold", "slope", "lower_asymptote", "lapse_rate"}));
+  // At threshold: 1 - d - (1 - g - d) / e, as weibull_db.
+  EXPECT_NEAR(first(*f, {-1.0, 3.5, 0.5, 0.02}, {-1.0}), 0.803417868237708, 1e-14);
+  // x - t = 0.15 log10 units: 10^(3.5 x 0.15), as weibull_db at x' - t' = 3 dB.
+  EXPECT_NEAR(first(*f, {-1.0, 3.5, 0.5, 0.02}, {-0.85}), first(*db, {-20, 3.5, 0.5, 0.02}, {-17}), 1e-14);
+  EXPECT_NEAR(first(*f, {-1.0, 3.5, 0.5, 0.02}, {-9.0}), 0.5, 1e-14);  // floor g
 }
 
 }  // namespace
