@@ -11,7 +11,7 @@ sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"
 export DEBIAN_FRONTEND=noninteractive
 echo "catra: installing $deb" >&2
-dpkg-deb --info "$deb" | sed -n '/Package:/,/Description:/p' >&2
+dpkg-deb --info "$deb" | grep -E "^ (Package|Version|Installed-Size|Depends):" >&2
 $sudo apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "$deb" >/dev/null
 trap '$sudo apt-get -o DPkg::Lock::Timeout=600 purge -y -qq catra >/dev/null' EXIT
 want="$(build/apps/catra --version)"
