@@ -81,6 +81,7 @@ CommandRun add_calibrate_command(CLI::App& app) {
   struct Args {
     std::string prototype, measurements, model = "gamma", out, layer = "far";
     int knots = CalibrationOptions{}.max_knots;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -107,6 +108,7 @@ CommandRun add_calibrate_command(CLI::App& app) {
       ->check(CLI::IsMember({"far", "near"}))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "The calibrated prototype file (TOML) to write")->required();
+  cmd->add_flag("--quiet", args->quiet, "Print nothing but errors (not the fit, the residuals or the solver's summary)");
   return [args]() {
     auto proto = load_prototype(args->prototype);
     if (!proto.ok()) {
@@ -133,12 +135,14 @@ CommandRun add_calibrate_command(CLI::App& app) {
       std::cerr << "catra calibrate: " << args->measurements << ": " << fit.error().message << "\n";
       return kExitBadInput;
     }
-    std::cout << "catra calibrate: prototype " << proto->name << ", " << display_layer_name(layer) << " layer, "
-              << readings->size() << " readings from " << args->measurements << "\n";
-    print_parameters(fit.value(), std::cout);
-    print_residuals(fit.value(), std::cout);
-    for (const std::string& note : fit->notes) std::cout << "note: " << note << "\n";
-    std::cout << fit->solver_summary << "\n";
+    if (!args->quiet) {
+      std::cout << "catra calibrate: prototype " << proto->name << ", " << display_layer_name(layer) << " layer, "
+                << readings->size() << " readings from " << args->measurements << "\n";
+      print_parameters(fit.value(), std::cout);
+      print_residuals(fit.value(), std::cout);
+      for (const std::string& note : fit->notes) std::cout << "note: " << note << "\n";
+      std::cout << fit->solver_summary << "\n";
+    }
 
     const Prototype calibrated = calibrated_prototype(proto.value(), fit.value(), layer);
     const std::string header = "# " + proto->name + ", " + display_layer_name(layer) + " layer calibrated by `catra calibrate --model " +
@@ -148,7 +152,7 @@ CommandRun add_calibrate_command(CLI::App& app) {
       std::cerr << "catra calibrate: " << s.error().message << "\n";
       return kExitFailure;
     }
-    std::cout << "wrote " << args->out << "\n";
+    if (!args->quiet) std::cout << "wrote " << args->out << "\n";
     return kExitOk;
   };
 }

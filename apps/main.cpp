@@ -10,8 +10,11 @@
 #include "engine/core/version.h"
 
 int main(int argc, char** argv) {
+  // Named "catra" rather than argv[0], so that usage lines say `catra`, not
+  // the path the binary was started by (build/apps/catra).
   CLI::App app{"catra: map a cataract (opacity, attenuation, contrast, PSF) across the lens "
-               "from a person's answers on a light-field display"};
+               "from a person's answers on a light-field display",
+               "catra"};
   app.set_version_flag("--version", std::string("catra ") + catra::kSoftwareVersion);
   app.require_subcommand(1);
   std::map<const CLI::App*, catra::CommandRun> runs;
@@ -29,6 +32,21 @@ int main(int argc, char** argv) {
   add(catra::add_display_command);
   add(catra::add_export_command);
   add(catra::add_render_command);
+  // A first word that is neither an option nor a subcommand: CLI11 would say
+  // "A subcommand is required"; say what was wrong and what there is.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "catra: unknown subcommand \"%s\" (known: %s; catra --help says what each does)\n",
+                   argv[1], names.c_str());
+      return catra::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

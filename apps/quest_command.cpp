@@ -106,7 +106,7 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
 }
 
-int run_quest(const std::string& file) {
+int run_quest(const std::string& file, bool quiet) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     std::cerr << "catra quest: " << file << ": cannot open the spec file\n";
@@ -165,7 +165,7 @@ int run_quest(const std::string& file) {
         return kExitOk;
       }
       const planner::StimulusChoice c = q.next();
-      print_next(static_cast<int>(i) + 1, q, c);
+      if (!quiet) print_next(static_cast<int>(i) + 1, q, c);
       if (auto s = q.update(c.stimulus, spec.responses[i]); !s.ok()) {
         std::cerr << "catra quest: " << file << ": responses[" << i << "]: " << s.error().message << "\n";
         return kExitBadInput;
@@ -208,13 +208,17 @@ int run_quest(const std::string& file) {
 
 CommandRun add_quest_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "quest", "QUEST+ (Watson 2017) on a grid from a JSON spec: replay its \"responses\", or read one outcome a "
                "line from stdin; prints one JSON line per trial and the final estimates");
   cmd->add_option("--spec", *file, "Spec file (JSON: function, stimulus, parameters, outcomes[, responses, prior, "
                                    "marginalise, stop])")
       ->required();
-  return [file]() { return run_quest(*file); };
+  cmd->add_flag("--quiet", *quiet,
+                "Replaying: print only the final estimates (and the stop), not a line per trial; asking, each "
+                "question is still printed, as it is what is asked");
+  return [file, quiet]() { return run_quest(*file, *quiet); };
 }
 
 }  // namespace catra

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "engine/core/atomic_file.h"
 #include "engine/maps/maps_json.h"
 #include "engine/maps/score.h"
 
@@ -9,8 +10,9 @@ namespace catra {
 
 CommandRun add_score_command(CLI::App& app) {
   struct Args {
-    std::string maps, truth;
+    std::string maps, truth, out;
     ScoreOptions options;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("score", "Score a session's maps.json against truth maps; prints one JSON object");
@@ -19,6 +21,8 @@ CommandRun add_score_command(CLI::App& app) {
   cmd->add_option("--fovea-radius-deg", args->options.fovea_radius_deg,
                   "Cells whose true PSF sigma reaches this are left out of the PSF and contrast metrics")
       ->capture_default_str();
+  cmd->add_option("--out", args->out, "Also write the JSON object to this file");
+  cmd->add_flag("--quiet", args->quiet, "Print nothing but errors (with --out, the scores go to the file only)");
   return [args]() {
     auto est = read_maps_file(args->maps);
     if (!est.ok()) {
@@ -30,7 +34,14 @@ CommandRun add_score_command(CLI::App& app) {
       std::cerr << "catra score: " << truth.error().message << "\n";
       return kExitBadInput;
     }
-    std::cout << score_to_json(score_maps(est.value(), truth.value(), args->options)).dump() << "\n";
+    const std::string json = score_to_json(score_maps(est.value(), truth.value(), args->options)).dump();
+    if (!args->out.empty()) {
+      if (Status s = write_file_atomically(args->out, json + "\n"); !s.ok()) {
+        std::cerr << "catra score: " << s.error().message << "\n";
+        return kExitFailure;
+      }
+    }
+    if (!args->quiet) std::cout << json << "\n";
     return kExitOk;
   };
 }

@@ -14,6 +14,7 @@ CommandRun add_truth_command(CLI::App& app) {
   struct Args {
     std::string eye, prototype = "phone", out, images;
     double criterion = 0.2;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("truth", "Write the truth maps of an eye on a prototype (eye-model.md section 5) "
@@ -25,6 +26,7 @@ CommandRun add_truth_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--images", args->images, "Also write map images (PNG and EXR) into this folder");
+  cmd->add_flag("--quiet", args->quiet, "Print nothing but errors");
   return [args]() {
     Result<Eye> eye = args->eye.empty() ? Result<Eye>(default_eye()) : load_eye_file(args->eye);
     if (!eye.ok()) {
@@ -54,7 +56,8 @@ CommandRun add_truth_command(CLI::App& app) {
         return kExitFailure;
       }
     }
-    std::cout << "catra truth: " << truth.cells.size() << " cells, opacity " << truth.summary.opacity_area_mm2
+    if (!args->quiet)
+      std::cout << "catra truth: " << truth.cells.size() << " cells, opacity " << truth.summary.opacity_area_mm2
               << " mm^2; wrote " << args->out << "\n";
     return kExitOk;
   };

@@ -1,7 +1,11 @@
 // The command line (session-output.md, "The command line"): the real `catra`
 // binary, its exit codes (0 success, 2 bad input) and its messages.
+#include <algorithm>
 #include <filesystem>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -272,6 +276,74 @@ TEST(Cli, OpacityCriterionOutOfRangeExits2) {
   EXPECT_EQ(t.exit_code, 2) << t.err;
   EXPECT_TRUE(contains(t.err, "--opacity-criterion")) << t.err;
   EXPECT_FALSE(fs::exists(dir + "/truth.json"));
+  fs::remove_all(dir);
+}
+
+// The commands a new user meets first: each --help, what it lists, and the
+// README that must name every option (issue 15, "Command-line polish").
+const std::vector<std::string> kCommands = {"screen",    "truth",   "score",   "study run", "study repeatability",
+                                            "quest",     "calibrate", "display", "export",  "render"};
+
+// The option names of one --help: the lines CLI11 starts with "  --name" or
+// "  -x,--name".
+std::vector<std::string> options_of(const std::string& help) {
+  std::vector<std::string> names;
+  std::istringstream lines(help);
+  for (std::string line; std::getline(lines, line);) {
+    static const std::regex option(R"(^\s+(?:-[A-Za-z],)?(--[a-z][a-z0-9-]*))");
+    std::smatch m;
+    if (std::regex_search(line, m, option)) names.push_back(m[1]);
+  }
+  return names;
+}
+
+TEST(Cli, AnUnknownSubcommandIsNamedAndTheKnownOnesListed) {
+  auto r = run_catra("frobnicate --out x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "unknown subcommand \"frobnicate\"")) << r.err;
+  for (const char* name : {"screen", "truth", "score", "study", "quest", "calibrate", "display", "export", "render"})
+    EXPECT_TRUE(contains(r.err, name)) << name << " not listed: " << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
+// One test for the three rules, so each --help runs once.
+TEST(Cli, EveryHelpSaysCatraTakesQuietAndIsInTheReadme) {
+  const std::string readme = test::read_text(std::string(CATRA_DOCS_DIR) + "/../README.md");
+  int checked = 0;
+  for (const std::string& command : kCommands) {
+    auto r = run_catra(command + " --help");
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_TRUE(contains(r.out, "Usage: catra " + command)) << command << ": " << r.out.substr(0, 200);
+    EXPECT_FALSE(contains(r.out, "apps/catra")) << command;
+    const std::vector<std::string> names = options_of(r.out);
+    EXPECT_NE(std::find(names.begin(), names.end(), "--quiet"), names.end()) << command << " has no --quiet";
+    for (const std::string& name : names) {
+      EXPECT_TRUE(contains(readme, name)) << "catra " << command << " " << name
+                                          << " is not in the README (python3 scripts/readme_cli_reference.py)";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 80);  // the parser found the options, not nothing
+}
+
+TEST(Cli, QuietTruthScoreAndQuestPrintNothingButTheirFiles) {
+  const std::string dir = test::temp_dir("cli_quiet");
+  auto t = run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --out " + q(dir + "/truth.json") + " --quiet");
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_EQ(t.out + t.err, "");
+  auto s = run_catra("score --maps " + q(dir + "/truth.json") + " --truth " + q(dir + "/truth.json") + " --out " +
+                     q(dir + "/score.json") + " --quiet");
+  EXPECT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_EQ(s.out + s.err, "");
+  const nlohmann::json scores = nlohmann::json::parse(test::read_text(dir + "/score.json"));
+  EXPECT_TRUE(scores.is_object());
+  auto loud = run_catra("score --maps " + q(dir + "/truth.json") + " --truth " + q(dir + "/truth.json"));
+  EXPECT_EQ(nlohmann::json::parse(loud.out), scores);
+  // quest --quiet replaying: the final estimates only, one line.
+  auto qt = run_catra("quest --spec " + q(std::string(CATRA_TEST_DATA) + "/quest/watson2017_threshold.json") + " --quiet");
+  EXPECT_EQ(qt.exit_code, 0) << qt.err;
+  EXPECT_EQ(std::count(qt.out.begin(), qt.out.end(), '\n'), 1) << qt.out;
+  EXPECT_TRUE(nlohmann::json::parse(qt.out).contains("final")) << qt.out;
   fs::remove_all(dir);
 }
 
