@@ -11,6 +11,7 @@ catra_library(catra_display_presenters display/presenters
           glfw_library.cpp
           glfw_keys.cpp
           window_presenter.cpp
+          window_tiling.cpp
           window_display.cpp
           key_map.cpp
           human_observer.cpp

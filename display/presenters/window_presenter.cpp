@@ -14,6 +14,7 @@
 
 #include "display/presenters/gl_renderer.h"
 #include "display/presenters/glfw_keys.h"
+#include "display/presenters/window_tiling.h"
 #include "display/presenters/glfw_library.h"
 #include "display/presenters/window_presenter.h"
 #include "display/presenters/presenter_checks.h"
@@ -82,7 +83,8 @@ struct LayerSpec {
   int height_px = 0;
   GLFWmonitor* monitor = nullptr;  // full screen on it; nullptr: a plain window
   int monitor_index = 0;
-  int window_x_px = 0;             // a plain window's position
+  int window_x_px = 0;             // a plain window's position (window_tiling.h)
+  int window_y_px = 0;
 };
 
 Result<std::unique_ptr<LayerWindow>> open_layer(const Prototype& prototype, const LayerSpec& spec,
@@ -129,7 +131,7 @@ Result<std::unique_ptr<LayerWindow>> open_layer(const Prototype& prototype, cons
   if (layer->window == nullptr) {
     return GlfwLibrary::error("cannot open the " + spec.name + " layer's window with an OpenGL 3.3 core context");
   }
-  if (spec.monitor == nullptr) glfwSetWindowPos(layer->window, spec.window_x_px, 0);
+  if (spec.monitor == nullptr) glfwSetWindowPos(layer->window, spec.window_x_px, spec.window_y_px);
   glfwSetWindowUserPointer(layer->window, pending);
   glfwSetKeyCallback(layer->window, on_key);
   glfwMakeContextCurrent(layer->window);
@@ -275,11 +277,24 @@ Result<std::unique_ptr<WindowPresenter>> WindowPresenter::open(const Prototype& 
   if (!glfw.ok()) return glfw.error();
 
   std::vector<LayerSpec> specs;
-  specs.push_back(LayerSpec{"far", prototype.far_width_px, prototype.far_height_px, nullptr, options.far_monitor, 0});
+  specs.push_back(LayerSpec{"far", prototype.far_width_px, prototype.far_height_px, nullptr, options.far_monitor, 0, 0});
   if (has_near_screen(prototype)) {
-    // A plain near window opens beside the far one, not over it.
     specs.push_back(LayerSpec{"near", prototype.near_width_px, prototype.near_height_px, nullptr,
-                              options.near_monitor, prototype.far_width_px});
+                              options.near_monitor, 0, 0});
+  }
+  if (options.windowed) {
+    // Plain windows are all seen whole on the primary screen: side by side,
+    // stacked, or cascaded where neither fits (window_tiling.h).
+    WindowRect work{0, 0, 1920, 1080};
+    if (GLFWmonitor* primary = glfwGetPrimaryMonitor(); primary != nullptr)
+      glfwGetMonitorWorkarea(primary, &work.x_px, &work.y_px, &work.width_px, &work.height_px);
+    std::vector<WindowRect> sizes;
+    for (const LayerSpec& spec : specs) sizes.push_back(WindowRect{0, 0, spec.width_px, spec.height_px});
+    const std::vector<WindowRect> placed = tile_windows(work, sizes);
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      specs[k].window_x_px = placed[k].x_px;
+      specs[k].window_y_px = placed[k].y_px;
+    }
   }
   if (!options.windowed) {
     int count = 0;
