@@ -1,8 +1,10 @@
 // `catra score`: a session's maps against the truth (session-output.md, "Scoring").
+#include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
 #include "engine/core/atomic_file.h"
+#include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
 #include "engine/maps/score.h"
 
@@ -10,7 +12,7 @@ namespace catra {
 
 CommandRun add_score_command(CLI::App& app) {
   struct Args {
-    std::string maps, truth, out;
+    std::string maps, truth, out, images;
     ScoreOptions options;
     bool quiet = false;
   };
@@ -22,6 +24,9 @@ CommandRun add_score_command(CLI::App& app) {
                   "Cells whose true PSF sigma reaches this are left out of the PSF and contrast metrics")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Also write the JSON object to this file");
+  cmd->add_option("--images", args->images,
+                  "Also write truth, estimate and difference pictures of each map into this folder "
+                  "(NAME-truth.png, NAME-estimate.png, NAME-difference.png, NAME-comparison.png)");
   cmd->add_flag("--quiet", args->quiet, "Print nothing but errors (with --out, the scores go to the file only)");
   return [args]() {
     auto est = read_maps_file(args->maps);
@@ -33,6 +38,18 @@ CommandRun add_score_command(CLI::App& app) {
     if (!truth.ok()) {
       std::cerr << "catra score: " << truth.error().message << "\n";
       return kExitBadInput;
+    }
+    if (!args->images.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(args->images, ec);
+      if (ec) {
+        std::cerr << "catra score: --images " << args->images << ": cannot be made: " << ec.message() << "\n";
+        return kExitFailure;
+      }
+      if (Status s = write_comparison_images(est.value(), truth.value(), args->images, nullptr); !s.ok()) {
+        std::cerr << "catra score: " << s.error().message << "\n";
+        return kExitFailure;
+      }
     }
     const std::string json = score_to_json(score_maps(est.value(), truth.value(), args->options)).dump();
     if (!args->out.empty()) {

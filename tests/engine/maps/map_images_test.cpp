@@ -1,8 +1,11 @@
 #include "engine/maps/map_images.h"
+#include "engine/maps/map_picture.h"
 
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -164,9 +167,9 @@ TEST_F(MapImages, AbsentMapsWriteNoFile) {
   }
   std::vector<std::string> written;
   ASSERT_TRUE(write_map_images(m, dir_, &written).ok());
-  const std::set<std::string> expected = {"p_opaque.exr", "p_opaque.png"};
+  const std::set<std::string> expected = {"p_opaque.exr", "p_opaque.png", "overview.png"};
   EXPECT_EQ(files_in_dir(), expected);  // no other map, and no temporary left behind
-  ASSERT_EQ(written.size(), 2u);
+  ASSERT_EQ(written.size(), 3u);
   for (const std::string& path : written) EXPECT_TRUE(fs::exists(path)) << path;
 }
 
@@ -179,7 +182,11 @@ TEST_F(MapImages, ListsEveryFileWritten) {
   EXPECT_EQ(listed, files_in_dir());
   EXPECT_EQ(listed.size(), written.size());
   EXPECT_EQ(listed.count("contrast_threshold.exr"), 0u);
-  EXPECT_EQ(listed.size(), 9u);  // p_opaque, attenuation, psf_beta, psf_sigma_deg pairs + attenuation_sd.exr
+  // p_opaque, attenuation, psf_beta, psf_sigma_deg pairs, their SDs' EXR
+  // (a set without responses is truth: every SD 0, so no SD picture), the overview.
+  EXPECT_EQ(listed.size(), 12u);
+  EXPECT_EQ(listed.count("psf_beta_sd.exr"), 1u);
+  EXPECT_EQ(listed.count("overview.png"), 1u);
 }
 
 TEST_F(MapImages, WriteFailureNamesTheFile) {
@@ -197,6 +204,85 @@ TEST_F(MapImages, DuplicateCellIsAnError) {
   const Status s = write_map_images(m, dir_, nullptr);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("(-1, 0)"), std::string::npos) << s.error().message;
+  EXPECT_TRUE(files_in_dir().empty());
+}
+
+// A session's maps (with responses): each estimated map's SD as a picture
+// too, and the overview holding every picture.
+TEST_F(MapImages, ASessionsSdMapsArePicturesToo) {
+  MapSet m = small_map_set();
+  m.responses = std::map<std::string, int>{{"total", 10}};
+  std::vector<std::string> written;
+  ASSERT_TRUE(write_map_images(m, dir_, &written).ok());
+  for (const char* name : {"attenuation_sd", "psf_beta_sd", "psf_sigma_deg_sd"}) {
+    EXPECT_TRUE(fs::exists(dir_ + "/" + name + ".png")) << name;
+    EXPECT_TRUE(fs::exists(dir_ + "/" + name + ".exr")) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir_ + "/p_opaque_sd.png"));
+  const ReadBack single = read_image(dir_ + "/attenuation.png");
+  const ReadBack overview = read_image(dir_ + "/overview.png");
+  // Two columns (each map beside its SD), four rows (p_opaque alone, then three pairs).
+  EXPECT_GE(overview.width, 2 * single.width);
+  EXPECT_GE(overview.height, 4 * single.height);
+  EXPECT_EQ(written.size(), 15u);  // 7 maps x (PNG + EXR) + the overview
+}
+
+// The millimetre axes' ticks (map_picture.h): whole millimetres over a few
+// millimetres, half millimetres over less, 2 mm over more than 10 mm.
+TEST(MapPicture, TicksAreWholeMillimetresAndZeroIsOne) {
+  EXPECT_EQ(millimetre_ticks(-1.5, 1.5), (std::vector<double>{-1.0, 0.0, 1.0}));
+  EXPECT_EQ(millimetre_ticks(-2.286, 2.286), (std::vector<double>{-2.0, -1.0, 0.0, 1.0, 2.0}));
+  EXPECT_EQ(millimetre_ticks(-0.75, 0.75), (std::vector<double>{-0.5, 0.0, 0.5}));
+  EXPECT_EQ(millimetre_ticks(-6.0, 6.0), (std::vector<double>{-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0}));
+  EXPECT_EQ(millimetre_ticks(0.2, 0.4), (std::vector<double>{}));
+}
+
+MapSet with_responses(MapSet m) {
+  m.responses = std::map<std::string, int>{{"total", 10}};
+  return m;
+}
+
+TEST_F(MapImages, ComparisonPicturesShowTruthEstimateAndDifference) {
+  const MapSet truth = small_map_set();
+  MapSet estimate = with_responses(small_map_set());
+  for (CellMaps& c : estimate.cells) c.p_opaque = std::min(1.0, c.p_opaque + 0.25);  // over everywhere
+  std::vector<std::string> written;
+  const Status s = write_comparison_images(estimate, truth, dir_, &written);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  for (const char* name : {"p_opaque", "attenuation", "psf_beta", "psf_sigma_deg"}) {
+    for (const char* part : {"-truth.png", "-estimate.png", "-difference.png", "-comparison.png"}) {
+      EXPECT_TRUE(fs::exists(dir_ + "/" + name + part)) << name << part;
+    }
+  }
+  EXPECT_EQ(written.size(), 16u);
+  EXPECT_EQ(written.size(), files_in_dir().size());
+  // The p_opaque difference is +0.25 (or less where clipped at 1) in every
+  // cell: red of blue-red, above the middle; no cell is blue.
+  OIIO::ImageBuf diff(dir_ + "/p_opaque-difference.png");
+  ASSERT_TRUE(diff.read(0, 0, true));
+  int reddish = 0, bluish = 0;
+  for (int y = 0; y < diff.spec().height; ++y) {
+    for (int x = 0; x < diff.spec().width; ++x) {
+      const float r = diff.getchannel(x, y, 0, 0), g = diff.getchannel(x, y, 0, 1), b = diff.getchannel(x, y, 0, 2);
+      if (g > 0.1f) continue;  // white, grey, ink and text
+      if (r > b + 0.2f) ++reddish;
+      if (b > r + 0.2f) ++bluish;
+    }
+  }
+  EXPECT_GT(reddish, 1000);
+  // The colour bar holds the blue half once; the cells add none.
+  OIIO::ImageBuf same(dir_ + "/p_opaque-difference.png");
+  EXPECT_LT(bluish, reddish);
+}
+
+TEST_F(MapImages, ComparisonRefusesMapsOfAnotherLattice) {
+  const MapSet truth = small_map_set();
+  MapSet estimate = with_responses(small_map_set());
+  estimate.pitch_mm = 0.25;
+  estimate.prototype = "proto-b";
+  const Status s = write_comparison_images(estimate, truth, dir_, nullptr);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("catra truth --prototype proto-b"), std::string::npos) << s.error().message;
   EXPECT_TRUE(files_in_dir().empty());
 }
 
