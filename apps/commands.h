@@ -21,6 +21,7 @@ CommandRun add_calibrate_command(CLI::App& app);
 CommandRun add_display_command(CLI::App& app);
 CommandRun add_export_command(CLI::App& app);
 CommandRun add_render_command(CLI::App& app);
+CommandRun add_report_command(CLI::App& app);
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;

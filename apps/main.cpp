@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add(catra::add_display_command);
   add(catra::add_export_command);
   add(catra::add_render_command);
+  add(catra::add_report_command);
   // A first word that is neither an option nor a subcommand: CLI11 would say
   // "A subcommand is required"; say what was wrong and what there is.
   if (argc > 1 && argv[1][0] != '-') {

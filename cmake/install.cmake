@@ -42,6 +42,10 @@ while(i LESS n)
 endwhile()
 
 install(TARGETS catra RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT bin)
+# The example scenes (catra report's default view, catra render's examples).
+install(FILES "${CMAKE_SOURCE_DIR}/examples/scenes/night-driving.exr" "${CMAKE_SOURCE_DIR}/examples/scenes/reading-chart.png"
+              "${CMAKE_SOURCE_DIR}/examples/scenes/README.md"
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/catra/scenes COMPONENT bin)
 foreach(set Planner Engine)
   install(EXPORT catra${set}Targets NAMESPACE catra:: DESTINATION ${catra_install_cmake_dir} COMPONENT dev)
 endforeach()

@@ -14,7 +14,7 @@ import subprocess
 import sys
 
 COMMANDS = ["screen", "truth", "score", "study run", "study repeatability", "quest", "calibrate", "display",
-            "export", "render"]
+            "export", "render", "report"]
 
 
 def main():

@@ -32,7 +32,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 # What the checks run, not the benchmarks: catra, the test suite and the
 # fuzzing harnesses with their replay drivers.
-targets=(catra catra_planner_tests catra_engine_tests catra_observers_tests catra_render_tests catra_display_tests catra_studies_tests catra_apps_tests)
+targets=(catra catra_planner_tests catra_engine_tests catra_observers_tests catra_render_tests catra_report_tests catra_display_tests catra_studies_tests catra_apps_tests)
 if [ $tsan = 0 ]; then
   for h in eye prototype study photometer_csv maps_json quest_spec; do
     targets+=("catra_fuzz_$h" "catra_fuzz_replay_$h")

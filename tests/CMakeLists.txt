@@ -42,6 +42,7 @@ catra_test_executable(display DIRS display
        catra_engine_session catra_observers catra_test_support
        OpenImageIO::OpenImageIO SQLite::SQLite3 nlohmann_json::nlohmann_json)
 catra_test_executable(render DIRS render DEPS catra_render catra_test_support)
+catra_test_executable(report DIRS report DEPS catra_report catra_test_support)
 catra_test_executable(studies DIRS studies DEPS catra_studies catra_test_support)
 catra_test_executable(apps DIRS apps
   DEPS catra_display_layout catra_engine_session catra_test_support

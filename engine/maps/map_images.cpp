@@ -177,7 +177,7 @@ Status write_map_images(const MapSet& maps, const std::string& out_dir, std::vec
 }
 
 Status write_comparison_images(const MapSet& estimate, const MapSet& truth, const std::string& out_dir,
-                               std::vector<std::string>* written) {
+                               std::vector<std::string>* written, const ComparisonLabels& labels) {
   if (estimate.cells.empty() && truth.cells.empty()) return {};
   // Cells are compared by their lattice index, which means the same place on
   // the lens only on the same lattice.
@@ -201,18 +201,22 @@ Status write_comparison_images(const MapSet& estimate, const MapSet& truth, cons
     OIIO::ImageBuf d = OIIO::ImageBufAlgo::sub(e, t);
     if (d.has_error()) return Error{std::string(kind.name) + ": the difference: " + d.geterror()};
     const float half = 0.5f * (kind.hi - kind.lo);
-    MapPictureStyle diff_style = style_of(kind, estimate, std::string(kind.name) + ": estimate - truth (blue under, red over)");
+    MapPictureStyle diff_style = style_of(kind, estimate, std::string(kind.name) + ": " + labels.estimate + " - " +
+                                                              labels.reference + " (blue less, red more)");
     diff_style.lo = -half;
     diff_style.hi = half;
     diff_style.colormap = "blue-red";
-    Result<OIIO::ImageBuf> pt = draw_map_picture(t, lat, style_of(kind, truth, std::string(kind.name) + ": truth, eye " + truth.eye));
+    Result<OIIO::ImageBuf> pt =
+        draw_map_picture(t, lat, style_of(kind, truth, std::string(kind.name) + ": " + labels.reference + ", " + who(truth)));
     CATRA_TRY(pt);
-    Result<OIIO::ImageBuf> pe = draw_map_picture(e, lat, style_of(kind, estimate, std::string(kind.name) + ": estimate, " + who(estimate)));
+    Result<OIIO::ImageBuf> pe =
+        draw_map_picture(e, lat, style_of(kind, estimate, std::string(kind.name) + ": " + labels.estimate + ", " + who(estimate)));
     CATRA_TRY(pe);
     Result<OIIO::ImageBuf> pd = draw_map_picture(d, lat, diff_style);
     CATRA_TRY(pd);
     const std::string stem = out_dir + "/" + kind.name;
-    const std::pair<const char*, const OIIO::ImageBuf*> parts[3] = {{"-truth.png", &*pt}, {"-estimate.png", &*pe}, {"-difference.png", &*pd}};
+    const std::pair<std::string, const OIIO::ImageBuf*> parts[3] = {
+        {"-" + labels.reference + ".png", &*pt}, {"-" + labels.estimate + ".png", &*pe}, {"-difference.png", &*pd}};
     for (const auto& [suffix, image] : parts) {
       CATRA_TRY(write_picture_png(stem + suffix, *image));
       if (written) written->push_back(stem + suffix);

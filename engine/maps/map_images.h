@@ -27,7 +27,14 @@ Status write_map_images(const MapSet& maps, const std::string& out_dir, std::vec
 // (estimate - truth on a blue-red scale symmetric about 0, half the map's
 // range each way) and NAME-comparison.png, the three in a row (the paper's
 // Figure 10 layout). `out_dir` must exist.
+// `labels` name the two sides in the file names and titles: truth and
+// estimate for a score, previous and now for a session's progression
+// (`catra report --previous`).
+struct ComparisonLabels {
+  std::string reference = "truth";
+  std::string estimate = "estimate";
+};
 Status write_comparison_images(const MapSet& estimate, const MapSet& truth, const std::string& out_dir,
-                               std::vector<std::string>* written);
+                               std::vector<std::string>* written, const ComparisonLabels& labels = {});
 
 }  // namespace catra

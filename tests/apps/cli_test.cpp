@@ -282,7 +282,7 @@ TEST(Cli, OpacityCriterionOutOfRangeExits2) {
 // The commands a new user meets first: each --help, what it lists, and the
 // README that must name every option (issue 15, "Command-line polish").
 const std::vector<std::string> kCommands = {"screen",    "truth",   "score",   "study run", "study repeatability",
-                                            "quest",     "calibrate", "display", "export",  "render"};
+                                            "quest",     "calibrate", "display", "export",  "render", "report"};
 
 // The option names of one --help: the lines CLI11 starts with "  --name" or
 // "  -x,--name".
@@ -301,7 +301,7 @@ TEST(Cli, AnUnknownSubcommandIsNamedAndTheKnownOnesListed) {
   auto r = run_catra("frobnicate --out x");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.err, "unknown subcommand \"frobnicate\"")) << r.err;
-  for (const char* name : {"screen", "truth", "score", "study", "quest", "calibrate", "display", "export", "render"})
+  for (const char* name : {"screen", "truth", "score", "study", "quest", "calibrate", "display", "export", "render", "report"})
     EXPECT_TRUE(contains(r.err, name)) << name << " not listed: " << r.err;
   EXPECT_EQ(r.out, "");
 }
