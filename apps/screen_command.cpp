@@ -63,6 +63,7 @@ struct ScreenArgs {
   double slice_ms = 250.0;
   bool force = false;
   bool quiet = false;
+  bool json = false;
   std::string subject;
   bool keep_subject_id = false;
   std::string subject_salt;
@@ -71,6 +72,46 @@ struct ScreenArgs {
 int bad_input(const std::string& message) {
   std::cerr << "catra screen: " << message << "\n";
   return kExitBadInput;
+}
+
+// `--json`: the same summary, machine-readable (docs: README, "The catra command").
+void print_summary_json(const MapSet& m, const std::string& dir, const std::vector<std::string>& images,
+                        const std::string& stop_reason, int replayed) {
+  nlohmann::ordered_json j;
+  j["schema"] = "catra.screen-summary/1";
+  j["dir"] = dir;
+  j["eye"] = m.eye;
+  j["prototype"] = m.prototype;
+  j["strategy"] = m.strategy;
+  j["seed"] = m.seed;
+  j["ended"] = stop_reason;
+  j["stop_reason"] = m.stop_reason;
+  j["resumed_after"] = replayed;
+  j["pupil_radius_mm"] = {{"mean", m.pupil_radius_mm.mean}, {"sd", m.pupil_radius_mm.sd}};
+  j["opacity_area_mm2"] = m.summary.opacity_area_mm2;
+  if (m.summary.opacity_centroid_mm)
+    j["opacity_centroid_mm"] = {m.summary.opacity_centroid_mm->x, m.summary.opacity_centroid_mm->y};
+  else
+    j["opacity_centroid_mm"] = nullptr;
+  const std::optional<double> a = mean_attenuation_in_opacity(m);
+  j["mean_attenuation_in_opacity"] = a ? nlohmann::ordered_json(*a) : nlohmann::ordered_json(nullptr);
+  j["cataract_p"] = m.summary.cataract_p;
+  j["cataract_outcome"] = m.summary.cataract_outcome;
+  nlohmann::ordered_json responses = nlohmann::ordered_json::object();
+  int total = 0;
+  for (Task t : kAllTasks) {
+    auto it = m.responses->find(task_name(t));
+    const int k = it == m.responses->end() ? 0 : it->second;
+    responses[task_name(t)] = k;
+    total += k;
+  }
+  responses["total"] = total;
+  j["responses"] = responses;
+  j["duration_s"] = m.duration_s;
+  j["realignments"] = m.realignments;
+  j["warnings"] = m.summary.warnings;
+  j["files"] = {{"maps", dir + "/maps.json"}, {"log", dir + "/session.sqlite"}, {"images", images}};
+  std::cout << j.dump() << "\n";
 }
 
 void print_summary(const MapSet& m, const std::string& dir, const std::vector<std::string>& images,
@@ -120,7 +161,7 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   o << "\n";
   for (const std::string& w : m.summary.warnings) o << "  warning: " << w << "\n";
   o << "wrote\n  " << dir << "/maps.json\n";
-  for (const std::string& img : images) o << "  " << img << "\n";
+  o << "  " << dir << "/images/ (" << images.size() << " files: each map and its SD as PNG and EXR, overview.png)\n";
   o << "  " << dir << "/session.sqlite (session log)\n";
   std::cout << o.str();
 }
@@ -289,6 +330,9 @@ int run_screen(const ScreenArgs& a) {
   if (display_kind.empty()) {
     display_kind = observer_kind == "human" ? "window" : observer_kind == "simulated-through-display" ? "offscreen" : "none";
   }
+  if (observer_kind == "human" && a.json) {
+    return bad_input("--json: not with --observer human (the person's instructions and answers use the terminal)");
+  }
   if (observer_kind == "human" && display_kind != "window") {
     return bad_input("--observer human: a person needs --display window (got --display " + display_kind + ")");
   }
@@ -368,7 +412,9 @@ int run_screen(const ScreenArgs& a) {
     std::cerr << "catra screen: " << s.error().message << "\n";
     return kExitFailure;
   }
-  if (!a.quiet) {
+  if (a.json) {
+    print_summary_json(maps, dir, images, result.value().stop_reason, result.value().replayed);
+  } else if (!a.quiet) {
     if (result.value().replayed > 0) {
       std::cout << "resumed after " << result.value().replayed << " logged responses\n";
     }
@@ -458,6 +504,9 @@ CommandRun add_screen_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--force", a->force, "Replace a session already in --out");
   cmd->add_flag("--quiet", a->quiet, "Print nothing on success");
+  cmd->add_flag("--json", a->json,
+                "Print the summary as one JSON object on stdout instead of prose (not with --observer human, whose "
+                "instructions use the terminal)");
   cmd->add_option("--subject", a->subject,
                   "Who is measured (an identifier of your study's, not a name): kept as its salted HMAC-SHA-256 "
                   "unless --keep-subject-id; sessions of one subject group together in `study repeatability`")

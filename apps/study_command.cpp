@@ -26,6 +26,7 @@ struct StudyArgs {
   std::string out;
   int threads = 0;
   bool quiet = false;
+  bool json = false;
   std::vector<std::string> sessions;
   std::string rep_out;
 };
@@ -113,7 +114,12 @@ int run_repeatability_command(const StudyArgs& a) {
     std::cerr << "catra study repeatability: " << s.error().message << "\n";
     return kExitBadInput;
   }
-  if (!a.quiet) {
+  if (a.json) {
+    // Machine-readable: the summary and the files, one JSON object on stdout.
+    auto out = summary;
+    out["written"] = written;
+    std::cout << out.dump() << "\n";
+  } else if (!a.quiet) {
     std::cout << summary.dump(2) << "\nwrote\n";
     for (const std::string& w : written) std::cout << "  " << w << "\n";
   }
@@ -138,6 +144,7 @@ CommandRun add_study_command(CLI::App& app) {
   rep->add_option("--sessions", a->sessions, "Session folders (each with maps.json)")->required()->expected(2, -1);
   rep->add_option("--out", a->rep_out, "Output folder")->required();
   rep->add_flag("--quiet", a->quiet, "Print nothing on success");
+  rep->add_flag("--json", a->json, "Print the summary and the files written as one JSON object on stdout, nothing else");
   return [a, run, rep]() {
     if (run->parsed()) return run_study_command(*a);
     if (rep->parsed()) return run_repeatability_command(*a);

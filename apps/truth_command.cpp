@@ -1,5 +1,8 @@
 // `catra truth`: the truth maps of an eye on a prototype (eye-model.md 5).
 #include <iostream>
+#include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
 #include "engine/maps/map_images.h"
@@ -15,6 +18,7 @@ CommandRun add_truth_command(CLI::App& app) {
     std::string eye, prototype = "phone", out, images;
     double criterion = 0.2;
     bool quiet = false;
+    bool json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("truth", "Write the truth maps of an eye on a prototype (eye-model.md section 5) "
@@ -27,6 +31,7 @@ CommandRun add_truth_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--images", args->images, "Also write map images (PNG and EXR) into this folder");
   cmd->add_flag("--quiet", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--json", args->json, "Print the summary as one JSON object on stdout instead of prose");
   return [args]() {
     Result<Eye> eye = args->eye.empty() ? Result<Eye>(default_eye()) : load_eye_file(args->eye);
     if (!eye.ok()) {
@@ -56,7 +61,24 @@ CommandRun add_truth_command(CLI::App& app) {
         return kExitFailure;
       }
     }
-    if (!args->quiet)
+    if (args->json) {
+      nlohmann::ordered_json j;
+      j["schema"] = "catra.truth-summary/1";
+      j["out"] = args->out;
+      j["eye"] = truth.eye;
+      j["prototype"] = truth.prototype;
+      j["cells"] = truth.cells.size();
+      j["pupil_radius_mm"] = truth.pupil_radius_mm.mean;
+      j["opacity_area_mm2"] = truth.summary.opacity_area_mm2;
+      if (truth.summary.opacity_centroid_mm)
+        j["opacity_centroid_mm"] = {truth.summary.opacity_centroid_mm->x, truth.summary.opacity_centroid_mm->y};
+      else
+        j["opacity_centroid_mm"] = nullptr;
+      const std::optional<double> a = mean_attenuation_in_opacity(truth);
+      j["mean_attenuation_in_opacity"] = a ? nlohmann::ordered_json(*a) : nlohmann::ordered_json(nullptr);
+      if (!args->images.empty()) j["images"] = args->images;
+      std::cout << j.dump() << "\n";
+    } else if (!args->quiet)
       std::cout << "catra truth: " << truth.cells.size() << " cells, opacity " << truth.summary.opacity_area_mm2
               << " mm^2; wrote " << args->out << "\n";
     return kExitOk;

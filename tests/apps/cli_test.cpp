@@ -347,5 +347,43 @@ TEST(Cli, QuietTruthScoreAndQuestPrintNothingButTheirFiles) {
   fs::remove_all(dir);
 }
 
+// --json: machine-readable summaries on stdout, no prose (issue 15).
+TEST(Cli, JsonSummariesOfScreenTruthAndRepeatabilityAreOneObjectEach) {
+  const std::string dir = test::temp_dir("cli_json");
+  const auto one_object = [](const test::RunResult& r) {
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    return nlohmann::json::parse(r.out);
+  };
+  std::vector<std::string> sessions;
+  for (int seed : {1, 2}) {
+    const std::string out = dir + "/s" + std::to_string(seed);
+    const nlohmann::json j = one_object(run_catra("screen --eye " + q(test::eye_path("e2-nuclear")) +
+                                                  " --prototype dual_lcd --max-responses 60 --seed " + std::to_string(seed) +
+                                                  " --out " + q(out) + " --json"));
+    EXPECT_EQ(j["schema"], "catra.screen-summary/1");
+    EXPECT_EQ(j["seed"], seed);
+    EXPECT_EQ(j["responses"]["total"], 60);
+    EXPECT_EQ(j["files"]["maps"], out + "/maps.json");
+    // The summary is maps.json's.
+    const nlohmann::json maps = nlohmann::json::parse(test::read_text(out + "/maps.json"));
+    EXPECT_EQ(j["cataract_outcome"], maps["summary"]["cataract_present"]["outcome"]);
+    EXPECT_DOUBLE_EQ(j["opacity_area_mm2"].get<double>(), maps["summary"]["opacity_area_mm2"].get<double>());
+    sessions.push_back(out);
+  }
+  const nlohmann::json t = one_object(run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --out " +
+                                                q(dir + "/truth.json") + " --json"));
+  EXPECT_EQ(t["schema"], "catra.truth-summary/1");
+  EXPECT_GT(t["cells"].get<int>(), 100);
+  const nlohmann::json rep = one_object(run_catra("study repeatability --sessions " + q(sessions[0]) + " " + q(sessions[1]) +
+                                                  " --out " + q(dir + "/rep") + " --json"));
+  EXPECT_TRUE(rep.contains("written")) << rep.dump();
+  EXPECT_FALSE(rep["written"].empty());
+  auto human = run_catra("screen --observer human --json --out " + q(dir + "/h"));
+  EXPECT_EQ(human.exit_code, 2);
+  EXPECT_TRUE(contains(human.err, "--json: not with --observer human")) << human.err;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace catra
