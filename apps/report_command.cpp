@@ -59,6 +59,8 @@ int run_report(const ReportArgs& a) {
   if (a.threads < 0) return bad("--threads: must be >= 0");
   const std::string html_path = a.out.empty() ? (fs::path(a.dir) / "report.html").string() : a.out;
   const std::string pdf_path = a.no_pdf ? "" : (a.pdf.empty() ? (fs::path(html_path).replace_extension(".pdf")).string() : a.pdf);
+  if (!pdf_path.empty() && fs::absolute(pdf_path).lexically_normal() == fs::absolute(html_path).lexically_normal())
+    return bad("--pdf " + pdf_path + ": the same file as the HTML (--out)");
 
   report::ReportRequest request;
   request.session_dir = a.dir;
@@ -88,8 +90,13 @@ int run_report(const ReportArgs& a) {
     }
   } cleanup{scratch};
 
-  auto page = report::make_report(request, scratch);
-  if (!page.ok()) return bad(page.error().message);
+  bool machine_failure = false;
+  auto page = report::make_report(request, scratch, &machine_failure);
+  if (!page.ok()) {
+    if (!machine_failure) return bad(page.error().message);
+    std::cerr << "catra report: " << page.error().message << "\n";
+    return kExitFailure;
+  }
   for (const std::string& n : page->notes) notes.push_back(n);
   if (Status s = write_file_atomically(html_path, page->html); !s.ok()) {
     std::cerr << "catra report: " << s.error().message << "\n";

@@ -9,7 +9,9 @@
 set(version "${PROJECT_VERSION}")
 find_package(Git QUIET)
 if(GIT_FOUND AND EXISTS "${SOURCE_DIR}/.git")
-  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --tags --dirty --abbrev=7
+  # Only version tags (v1.2.3 or 1.2.3): another tag would make a version
+  # that neither sorts nor makes a Debian version.
+  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --tags --match "v[0-9]*" --match "[0-9]*" --dirty --abbrev=7
                   WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE tag_rc OUTPUT_VARIABLE tag_out
                   ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
   if(tag_rc EQUAL 0 AND NOT tag_out STREQUAL "")

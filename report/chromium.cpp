@@ -6,7 +6,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +24,12 @@ namespace catra::report {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Ctrl-C or a TERM while the browser runs: it is in a process group of its
+// own (so that a timeout ends its helpers too), so the terminal's signal
+// does not reach it; the wait sees this flag and ends the group itself.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
 std::string tail_of(const std::string& path, std::size_t lines) {
   std::ifstream in(path);
@@ -72,18 +81,38 @@ Status run_chromium(std::vector<std::string> args, const std::string& output, co
     return Error{"cannot start " + binary + " (" + std::string(std::strerror(rc)) +
                  "): install Debian's chromium (scripts/install-deps.sh) or set CATRA_CHROMIUM"};
   }
+  g_interrupted = 0;
+  struct sigaction on{}, old_int{}, old_term{};
+  on.sa_handler = on_interrupt;
+  sigemptyset(&on.sa_mask);
+  sigaction(SIGINT, &on, &old_int);
+  sigaction(SIGTERM, &on, &old_term);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
   int status = 0;
+  std::string stopped;
   for (;;) {
     const pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
+    if (done < 0 && errno != EINTR) {
+      stopped = "cannot wait for " + binary + " (" + std::string(std::strerror(errno)) + ")";
+      break;
+    }
+    if (g_interrupted) {
+      stopped = "interrupted";
+      break;
+    }
     if (std::chrono::steady_clock::now() > deadline) {
-      kill(-pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return Error{binary + " did not finish within " + std::to_string(timeout_s) + " s; its log:" + tail_of(log, 8)};
+      stopped = binary + " did not finish within " + std::to_string(timeout_s) + " s; its log:" + tail_of(log, 8);
+      break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  // The browser's helpers may outlive it: the whole group ends here.
+  kill(-pid, SIGKILL);
+  if (!stopped.empty()) waitpid(pid, &status, 0);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  if (!stopped.empty()) return Error{stopped};
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     return Error{binary + " failed (status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
                  "); its log:" + tail_of(log, 8)};
@@ -94,8 +123,22 @@ Status run_chromium(std::vector<std::string> args, const std::string& output, co
   return {};
 }
 
+// A file: URL of the absolute path, every byte but RFC 3986's unreserved
+// characters and '/' percent-encoded: a folder named "a#b" or "50%" must
+// not turn into a fragment or an escape.
 std::string file_url(const std::string& path) {
-  return "file://" + fs::absolute(path).lexically_normal().string();
+  static const char* const kHex = "0123456789ABCDEF";
+  std::string url = "file://";
+  for (unsigned char c : fs::absolute(path).lexically_normal().string()) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
+      url += static_cast<char>(c);
+    } else {
+      url += '%';
+      url += kHex[c >> 4];
+      url += kHex[c & 15];
+    }
+  }
+  return url;
 }
 
 }  // namespace

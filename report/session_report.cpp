@@ -75,11 +75,18 @@ std::string row(const std::string& name, const std::string& value) {
   return "<tr><th>" + escape(name) + "</th><td>" + escape(value) + "</td></tr>\n";
 }
 
+// The verdict of maps.json; one written before catra kept it is derived
+// from p by the same thresholds (map_set.h, cataract_outcome_for).
+std::string outcome_of(const MapSet& m) {
+  return m.summary.cataract_outcome.empty() ? cataract_outcome_for(m.summary.cataract_p) : m.summary.cataract_outcome;
+}
+
 std::string verdict_words(const MapSet& m) {
   const std::string p = fmt("%.2f", m.summary.cataract_p);
-  if (m.summary.cataract_outcome == "present")
+  const std::string outcome = outcome_of(m);
+  if (outcome == "present")
     return "A cataract is present: the answers say so with at least 95% certainty (p = " + p + ").";
-  if (m.summary.cataract_outcome == "clear")
+  if (outcome == "clear")
     return "No cataract was found: the answers rule one out with at least 95% certainty (p = " + p + ").";
   return "Undecided: the answers could not tell at 95% certainty (p = " + p +
          "). The person should see a clinician.";
@@ -143,9 +150,15 @@ footer { margin-top: 32px; font-size: 12px; color: #666; border-top: 1px solid #
 
 }  // namespace
 
-Result<ReportPage> make_report(const ReportRequest& request, const std::string& scratch_dir) {
+Result<ReportPage> make_report(const ReportRequest& request, const std::string& scratch_dir, bool* machine_failure) {
   const auto progress = [&](const std::string& what) {
     if (request.progress) request.progress(what);
+  };
+  if (machine_failure) *machine_failure = false;
+  // The inputs are checked first; what fails after that is the machine's.
+  const auto machine = [&](Error e) {
+    if (machine_failure) *machine_failure = true;
+    return e;
   };
   auto loaded = load_session(request.session_dir, "session");
   if (!loaded.ok()) return loaded.error();
@@ -176,7 +189,7 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
   body += "<p class=\"sub\">prototype " + escape(m.prototype) + ", strategy " + escape(m.strategy) + ", observer " +
           escape(s.record.observer) + ", " + fmt("%.1f", m.duration_s / 60.0) + " minutes, " + responses_text(m) +
           " answers</p>\n";
-  body += "<div class=\"verdict " + escape(m.summary.cataract_outcome) + "\">" + escape(verdict_words(m)) + "</div>\n";
+  body += "<div class=\"verdict " + escape(outcome_of(m)) + "\">" + escape(verdict_words(m)) + "</div>\n";
 
   // Who / what / when.
   body += "<h2>The session</h2>\n<table class=\"facts\">\n";
@@ -217,14 +230,15 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
   // The maps and their uncertainty.
   progress("drawing the maps");
   const std::string maps_dir = (fs::path(scratch_dir) / "maps").string();
-  fs::create_directories(maps_dir);
-  if (Status st = write_map_images(m, maps_dir, nullptr); !st.ok()) return st.error();
+  std::error_code mkdir_ec;
+  fs::create_directories(maps_dir, mkdir_ec);
+  if (Status st = write_map_images(m, maps_dir, nullptr); !st.ok()) return machine(st.error());
   body += "<h2>The maps</h2>\n";
   if (m.cells.empty()) {
     body += "<p>No maps: the session found no pupil to map.</p>\n";
   } else {
     auto overview = img((fs::path(maps_dir) / "overview.png").string(), "the session's maps, each beside its SD");
-    if (!overview.ok()) return overview.error();
+    if (!overview.ok()) return machine(overview.error());
     body += "<figure>" + overview.value() +
             "<figcaption>Each map over the lens (millimetres, +y up, the pupil outlined in white; grey: no cell), "
             "beside it its posterior SD: how uncertain each cell's value still is.</figcaption></figure>\n";
@@ -258,14 +272,14 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     }
     body += "</table>\n";
     const std::string truth_dir = (fs::path(scratch_dir) / "truth").string();
-    fs::create_directories(truth_dir);
+    fs::create_directories(truth_dir, mkdir_ec);
     std::vector<std::string> written;
-    if (Status st = write_comparison_images(m, *truth, truth_dir, &written); !st.ok()) return st.error();
+    if (Status st = write_comparison_images(m, *truth, truth_dir, &written); !st.ok()) return machine(st.error());
     for (const std::string& path : written) {
       if (path.size() < 15 || path.compare(path.size() - 15, 15, "-comparison.png") != 0) continue;
       const std::string name = fs::path(path).filename().string();
       auto picture = img(path, "truth, estimate and difference of " + name);
-      if (!picture.ok()) return picture.error();
+      if (!picture.ok()) return machine(picture.error());
       body += "<figure>" + picture.value() + "</figure>\n";
     }
   }
@@ -292,29 +306,32 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     if (a_now && a_then) delta("mean attenuation in the opacity", *a_then, *a_now, "%.3f");
     delta("probability of a cataract", p.summary.cataract_p, m.summary.cataract_p, "%.3f");
     delta("pupil radius (mm)", p.pupil_radius_mm.mean, m.pupil_radius_mm.mean, "%.2f");
-    body += "<tr><td>verdict</td><td>" + escape(p.summary.cataract_outcome) + "</td><td>" +
-            escape(m.summary.cataract_outcome) + "</td><td></td></tr>\n</table>\n";
+    body += "<tr><td>verdict</td><td>" + escape(outcome_of(p)) + "</td><td>" + escape(outcome_of(m)) +
+            "</td><td></td></tr>\n</table>\n";
     if (std::abs(p.pitch_mm - m.pitch_mm) > 1e-9 * std::max(1.0, m.pitch_mm)) {
       body += "<p class=\"note\">The previous session used another lattice (prototype " + escape(p.prototype) +
               "): its maps cannot be compared cell by cell, only the figures above.</p>\n";
       page.notes.push_back("--previous: another lattice (prototype " + p.prototype + "); maps not compared cell by cell");
     } else {
       const std::string prev_dir = (fs::path(scratch_dir) / "previous").string();
-      fs::create_directories(prev_dir);
+      fs::create_directories(prev_dir, mkdir_ec);
       std::vector<std::string> written;
       if (Status st = write_comparison_images(m, p, prev_dir, &written, ComparisonLabels{"previous", "now"}); !st.ok())
-        return st.error();
+        return machine(st.error());
       for (const std::string& path : written) {
         if (path.size() < 15 || path.compare(path.size() - 15, 15, "-comparison.png") != 0) continue;
         auto picture = img(path, "previous, now and change of " + fs::path(path).filename().string());
-        if (!picture.ok()) return picture.error();
+        if (!picture.ok()) return machine(picture.error());
         body += "<figure>" + picture.value() + "</figure>\n";
       }
     }
   }
 
-  // How this eye sees (the paper's section 4).
-  if (!request.scene_path.empty()) {
+  // How this eye sees (the paper's section 4). Without cells there is no
+  // lens to see through (no pupil was found): no view rather than a black one.
+  if (!request.scene_path.empty() && m.cells.empty()) {
+    page.notes.push_back("no maps (no pupil found): the view of the scene is left out");
+  } else if (!request.scene_path.empty()) {
     progress("rendering " + fs::path(request.scene_path).filename().string() + " through the maps");
     auto scene = render::load_scene(request.scene_path, "");
     if (!scene.ok()) return scene.error();
@@ -322,12 +339,12 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     render::RenderOptions options;
     options.threads = request.threads;
     auto view = render::render_view(scene->scene, aperture, options);
-    if (!view.ok()) return Error{request.scene_path + ": " + view.error().message};
+    if (!view.ok()) return machine(Error{request.scene_path + ": " + view.error().message});
     const std::string view_path = (fs::path(scratch_dir) / "view.png").string();
     if (Status st = render::write_side_by_side_png({&scene->scene.radiance, &view->image}, 0.0, view_path); !st.ok())
-      return st.error();
+      return machine(st.error());
     auto picture = img(view_path, "the scene, and how this eye sees it", "picture");
-    if (!picture.ok()) return picture.error();
+    if (!picture.ok()) return machine(picture.error());
     body += "<h2>How this eye sees</h2>\n<figure>" + picture.value() + "<figcaption>Left: " +
             escape(fs::path(request.scene_path).filename().string()) +
             " as a clear eye sees it; right: through this session's maps (catra render: the light each part of the "

@@ -48,7 +48,10 @@ struct ReportPage {
 // Reads the session (maps.json and its log, which must be finished), the
 // truth and the previous session, makes the pictures in `scratch_dir` (an
 // existing, empty folder; left for the caller to remove) and the page.
-// Errors name the file or folder and the rule.
-Result<ReportPage> make_report(const ReportRequest& request, const std::string& scratch_dir);
+// Errors name the file or folder and the rule; `machine_failure` (when
+// given) is set when the inputs were good but drawing, rendering or a file
+// operation failed (exit 1 rather than 2).
+Result<ReportPage> make_report(const ReportRequest& request, const std::string& scratch_dir,
+                               bool* machine_failure = nullptr);
 
 }  // namespace catra::report

@@ -83,6 +83,8 @@ std::string answer_timeline_svg(const std::vector<LoggedTrial>& trials) {
            (yes ? kYesColour : kNoColour) + "\"><title>#" + std::to_string(t.index + 1) + " " +
            task_name(t.presented.stimulus.task) + " at " + fmt("%.1f", t.session_time_s) + " s: " +
            (yes ? answer_words(t.presented.stimulus.task).yes : answer_words(t.presented.stimulus.task).no) +
+           // The PSF task's second answer: is the halo wider or narrower.
+           (t.presented.stimulus.task == Task::kPsf ? (t.response.yes2 ? ", wider" : ", narrower") : "") +
            "</title></circle>\n";
     if (t.response.realigned) {
       svg += "<line x1=\"" + fmt("%.1f", x) + "\" x2=\"" + fmt("%.1f", x) + "\" y1=\"" + fmt("%.1f", y - 15) +

@@ -21,7 +21,8 @@ if [ "$got" != "$want" ]; then
   echo "catra: the installed catra says \"$got\", the build \"$want\"" >&2
   exit 1
 fi
-case "$got" in *-g*) ;; *) echo "catra: \"$got\" carries no git version" >&2; exit 1 ;; esac
+want_git="$(git describe --tags --match 'v[0-9]*' --match '[0-9]*' --dirty --abbrev=7 2>/dev/null || git describe --always --dirty --abbrev=7)"
+case "$got" in *"$want_git"*) ;; *) echo "catra: \"$got\" does not carry the git version $want_git" >&2; exit 1 ;; esac
 (cd /tmp && PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -c "import catra; assert catra.__version__ in '''$got''', catra.__version__; print('import catra:', catra.__version__, catra.__file__)")
 test -f /usr/lib/x86_64-linux-gnu/cmake/catra/catraConfig.cmake -o -f /usr/lib/cmake/catra/catraConfig.cmake
 echo "catra: the package installs and runs" >&2

@@ -25,8 +25,11 @@ constexpr int kTitleBar_px = 30;
 // `work_area` (the screen less panels, glfwGetMonitorWorkarea): side by side
 // when they fit in its width, else one above the other when they fit in its
 // height, else cascaded from the top-left to the bottom-right corner so that
-// each window is whole on screen, the later over the earlier. A window
-// larger than the work area starts at its top-left corner.
+// each window is whole on screen, the later over the earlier (partly
+// covering it: the dual LCD's near window, which carries the instructions,
+// covers about 640 x 880 px of the far one on a 1920 x 1200 screen; what a
+// covered window's read-back holds there is up to the window system). A
+// window larger than the work area starts at its top-left corner.
 std::vector<WindowRect> tile_windows(const WindowRect& work_area, const std::vector<WindowRect>& windows);
 
 }  // namespace catra

@@ -159,8 +159,9 @@ Status write_map_images(const MapSet& maps, const std::string& out_dir, std::vec
     CATRA_TRY(picture);
     CATRA_TRY(write_picture_png(stem + ".png", *picture));
     if (written) written->push_back(stem + ".png");
-    // Every map on one page (overview.png), each beside its SD: a map without
-    // an SD picture (p_opaque, or any map of the truth) gets a blank beside it.
+    // Every map on one page (overview.png), each beside its SD: in a session's
+    // set a map without an SD picture (p_opaque) gets a blank beside it; the
+    // truth's maps (no SD pictures) go two to a row.
     if (!is_truth && !pictures.empty() && kind.difference && pictures.size() % 2 == 1) {
       OIIO::ImageBuf blank(OIIO::ImageSpec(1, 1, 3, OIIO::TypeFloat));
       const float white[3] = {1.0f, 1.0f, 1.0f};

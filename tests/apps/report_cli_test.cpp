@@ -35,7 +35,8 @@ std::string session(const std::string& dir, const std::string& name, int seed) {
 
 TEST(ReportCli, ThePageHoldsEverySectionNeedsNoNetworkAndPrints) {
   const std::string dir = test::temp_dir("cli-report");
-  const std::string now = session(dir, "now", 7);
+  // A folder name with what a URL reads otherwise: a fragment, an escape, a space.
+  const std::string now = session(dir, "now #1 50%", 7);
   const std::string before = session(dir, "before", 8);
   auto t = run_catra("truth --eye " + q(test::eye_path("e2-nuclear")) + " --prototype dual_lcd --out " +
                      q(dir + "/truth.json") + " --quiet");
@@ -124,6 +125,7 @@ TEST(ReportCli, BadInputExitsTwoAndWritesNothing) {
   refused(q(now) + " --truth " + q(dir + "/missing.json"), "--truth");
   refused(q(now) + " --previous " + q(dir + "/empty"), "--previous");
   refused(q(now) + " --pdf x.pdf --no-pdf", "--pdf and --no-pdf");
+  refused(q(now) + " --out " + q(dir + "/r.html") + " --pdf " + q(dir + "/r.html"), "the same file as the HTML");
   refused(q(now) + " --scene " + q(dir + "/none.exr"), "--scene");
   EXPECT_FALSE(fs::exists(now + "/report.html"));
   EXPECT_FALSE(fs::exists(now + "/report.pdf"));
