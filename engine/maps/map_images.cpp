@@ -98,22 +98,10 @@ std::string oiio_error(const OIIO::ImageBuf& buf) {
 
 // One pixel per cell, NaN where there is no cell or the cell lacks the value;
 // std::nullopt when no cell has the value, so that no file is written.
-std::optional<OIIO::ImageBuf> cell_image(const Lattice& lat, const std::vector<CellMaps>& cells,
-                                         Getter value) {
-  std::vector<float> pixels(lat.cell_at.size(), std::numeric_limits<float>::quiet_NaN());
+std::optional<OIIO::ImageBuf> cell_image(const Lattice& lat, const std::vector<CellMaps>& cells, Getter value) {
   bool any = false;
-  for (std::size_t p = 0; p < pixels.size(); ++p) {
-    if (lat.cell_at[p] < 0) continue;
-    const std::optional<double> v = value(cells[static_cast<std::size_t>(lat.cell_at[p])]);
-    if (!v) continue;
-    pixels[p] = static_cast<float>(*v);
-    any = true;
-  }
+  OIIO::ImageBuf image = values_on(lat, cells, value, &any);
   if (!any) return std::nullopt;
-  OIIO::ImageSpec spec(lat.width(), lat.height(), 1, OIIO::TypeFloat);
-  spec.channelnames = {"Y"};
-  OIIO::ImageBuf image(spec);
-  CATRA_CHECK(image.set_pixels(OIIO::ROI::All(), OIIO::TypeFloat, pixels.data()), oiio_error(image));
   return image;
 }
 
