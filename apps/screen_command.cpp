@@ -88,13 +88,7 @@ void print_summary_json(const MapSet& m, const std::string& dir, const std::vect
   j["stop_reason"] = m.stop_reason;
   j["resumed_after"] = replayed;
   j["pupil_radius_mm"] = {{"mean", m.pupil_radius_mm.mean}, {"sd", m.pupil_radius_mm.sd}};
-  j["opacity_area_mm2"] = m.summary.opacity_area_mm2;
-  if (m.summary.opacity_centroid_mm)
-    j["opacity_centroid_mm"] = {m.summary.opacity_centroid_mm->x, m.summary.opacity_centroid_mm->y};
-  else
-    j["opacity_centroid_mm"] = nullptr;
-  const std::optional<double> a = mean_attenuation_in_opacity(m);
-  j["mean_attenuation_in_opacity"] = a ? nlohmann::ordered_json(*a) : nlohmann::ordered_json(nullptr);
+  add_opacity_figures(m, j);
   j["cataract_p"] = m.summary.cataract_p;
   j["cataract_outcome"] = m.summary.cataract_outcome;
   nlohmann::ordered_json responses = nlohmann::ordered_json::object();

@@ -69,13 +69,7 @@ CommandRun add_truth_command(CLI::App& app) {
       j["prototype"] = truth.prototype;
       j["cells"] = truth.cells.size();
       j["pupil_radius_mm"] = truth.pupil_radius_mm.mean;
-      j["opacity_area_mm2"] = truth.summary.opacity_area_mm2;
-      if (truth.summary.opacity_centroid_mm)
-        j["opacity_centroid_mm"] = {truth.summary.opacity_centroid_mm->x, truth.summary.opacity_centroid_mm->y};
-      else
-        j["opacity_centroid_mm"] = nullptr;
-      const std::optional<double> a = mean_attenuation_in_opacity(truth);
-      j["mean_attenuation_in_opacity"] = a ? nlohmann::ordered_json(*a) : nlohmann::ordered_json(nullptr);
+      add_opacity_figures(truth, j);
       if (!args->images.empty()) j["images"] = args->images;
       std::cout << j.dump() << "\n";
     } else if (!args->quiet)

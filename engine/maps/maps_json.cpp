@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "engine/core/atomic_file.h"
@@ -237,6 +238,16 @@ Result<MapSet> read_maps_file(const std::string& path) {
 
 Status write_maps_file(const MapSet& maps, const std::string& path) {
   return write_file_atomically(path, maps_to_json(maps).dump(2) + "\n");
+}
+
+void add_opacity_figures(const MapSet& maps, nlohmann::ordered_json& out) {
+  out["opacity_area_mm2"] = maps.summary.opacity_area_mm2;
+  if (maps.summary.opacity_centroid_mm)
+    out["opacity_centroid_mm"] = {maps.summary.opacity_centroid_mm->x, maps.summary.opacity_centroid_mm->y};
+  else
+    out["opacity_centroid_mm"] = nullptr;
+  const std::optional<double> a = mean_attenuation_in_opacity(maps);
+  out["mean_attenuation_in_opacity"] = a ? nlohmann::ordered_json(*a) : nlohmann::ordered_json(nullptr);
 }
 
 }  // namespace catra
