@@ -1,5 +1,6 @@
 #include "report/html.h"
 
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -31,6 +32,12 @@ std::string data_uri(std::string_view mime, std::string_view bytes) {
                                 reinterpret_cast<const unsigned char*>(bytes.data()), static_cast<int>(bytes.size()));
   encoded.resize(static_cast<std::size_t>(n));
   return "data:" + std::string(mime) + ";base64," + encoded;
+}
+
+std::string format_number(const char* format, double v) {
+  char s[64];
+  std::snprintf(s, sizeof s, format, v);
+  return s;
 }
 
 Result<std::string> read_bytes(const std::string& path) {

@@ -14,6 +14,8 @@ namespace catra::report {
 std::string escape(std::string_view text);
 // "data:MIME;base64,..." of these bytes.
 std::string data_uri(std::string_view mime, std::string_view bytes);
+// One number through a printf format ("%.2f"), for the page's text.
+std::string format_number(const char* format, double v);
 // A file's whole content, or an Error naming it.
 Result<std::string> read_bytes(const std::string& path);
 

@@ -23,12 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string fmt(const char* format, double v) {
-  char s[64];
-  std::snprintf(s, sizeof s, format, v);
-  return s;
-}
-
 struct Session {
   std::string dir;
   MapSet maps;
@@ -82,7 +76,7 @@ std::string outcome_of(const MapSet& m) {
 }
 
 std::string verdict_words(const MapSet& m) {
-  const std::string p = fmt("%.2f", m.summary.cataract_p);
+  const std::string p = format_number("%.2f", m.summary.cataract_p);
   const std::string outcome = outcome_of(m);
   if (outcome == "present")
     return "A cataract is present: the answers say so with at least 95% certainty (p = " + p + ").";
@@ -107,15 +101,15 @@ std::string responses_text(const MapSet& m) {
 
 std::string summary_table(const MapSet& m) {
   std::string t = "<table class=\"facts\">\n";
-  t += row("pupil radius", fmt("%.2f", m.pupil_radius_mm.mean) + " mm (SD " + fmt("%.2f", m.pupil_radius_mm.sd) + ")");
-  t += row("opacity area", fmt("%.2f", m.summary.opacity_area_mm2) + " mm² (cells with p_opaque >= 0.5)");
+  t += row("pupil radius", format_number("%.2f", m.pupil_radius_mm.mean) + " mm (SD " + format_number("%.2f", m.pupil_radius_mm.sd) + ")");
+  t += row("opacity area", format_number("%.2f", m.summary.opacity_area_mm2) + " mm² (cells with p_opaque >= 0.5)");
   t += row("opacity centroid", m.summary.opacity_centroid_mm
-                                   ? "x " + fmt("%.2f", m.summary.opacity_centroid_mm->x) + " mm, y " +
-                                         fmt("%.2f", m.summary.opacity_centroid_mm->y) + " mm"
+                                   ? "x " + format_number("%.2f", m.summary.opacity_centroid_mm->x) + " mm, y " +
+                                         format_number("%.2f", m.summary.opacity_centroid_mm->y) + " mm"
                                    : "no opaque cell");
   const std::optional<double> a = mean_attenuation_in_opacity(m);
-  t += row("mean attenuation in the opacity", a ? fmt("%.2f", *a) + " (0 clear .. 1 dark)" : "-");
-  t += row("probability of a cataract", fmt("%.3f", m.summary.cataract_p));
+  t += row("mean attenuation in the opacity", a ? format_number("%.2f", *a) + " (0 clear .. 1 dark)" : "-");
+  t += row("probability of a cataract", format_number("%.3f", m.summary.cataract_p));
   t += "</table>\n";
   return t;
 }
@@ -187,7 +181,7 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
   std::string body;
   body += "<h1>" + escape(page.title) + "</h1>\n";
   body += "<p class=\"sub\">prototype " + escape(m.prototype) + ", strategy " + escape(m.strategy) + ", observer " +
-          escape(s.record.observer) + ", " + fmt("%.1f", m.duration_s / 60.0) + " minutes, " + responses_text(m) +
+          escape(s.record.observer) + ", " + format_number("%.1f", m.duration_s / 60.0) + " minutes, " + responses_text(m) +
           " answers</p>\n";
   body += "<div class=\"verdict " + escape(outcome_of(m)) + "\">" + escape(verdict_words(m)) + "</div>\n";
 
@@ -195,25 +189,25 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
   body += "<h2>The session</h2>\n<table class=\"facts\">\n";
   body += row("eye", m.eye + " (" + s.record.eye_label + ")");
   body += row("subject", m.subject.empty() ? "not given" : m.subject);
-  body += row("prototype", m.prototype + " (lattice pitch " + fmt("%.3f", m.pitch_mm) + " mm, beam radius " +
-                               fmt("%.3f", m.beam_radius_mm) + " mm)");
+  body += row("prototype", m.prototype + " (lattice pitch " + format_number("%.3f", m.pitch_mm) + " mm, beam radius " +
+                               format_number("%.3f", m.beam_radius_mm) + " mm)");
   body += row("strategy", m.strategy);
   body += row("observer", s.record.observer);
   body += row("seed", std::to_string(m.seed));
   body += row("software version", s.record.software_version);
-  body += row("duration", fmt("%.1f", m.duration_s) + " s (" + fmt("%.1f", m.duration_s / 60.0) + " min)");
+  body += row("duration", format_number("%.1f", m.duration_s) + " s (" + format_number("%.1f", m.duration_s / 60.0) + " min)");
   body += row("answers", responses_text(m));
   body += row("realignments", std::to_string(m.realignments));
   body += row("why it ended", m.stop_reason.empty() ? "-" : m.stop_reason);
   if (m.planner_ms) {
-    body += row("planner time per question", fmt("%.1f", m.planner_ms->mean_ms) + " ms mean, " +
-                                                 fmt("%.1f", m.planner_ms->p95_ms) + " ms at the 95th percentile");
+    body += row("planner time per question", format_number("%.1f", m.planner_ms->mean_ms) + " ms mean, " +
+                                                 format_number("%.1f", m.planner_ms->p95_ms) + " ms at the 95th percentile");
   }
   if (m.reliability) {
     const Reliability& r = *m.reliability;
     body += row("answers against confident predictions",
                 std::to_string(r.contradicted) + " of " + std::to_string(r.confident) + " contradicted (" +
-                    fmt("%.1f", r.expected_contradicted) + " expected from lapses)");
+                    format_number("%.1f", r.expected_contradicted) + " expected from lapses)");
   }
   body += "</table>\n";
 
@@ -262,13 +256,13 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     options.fovea_radius_deg = request.fovea_radius_deg;
     if (std::abs(truth->pitch_mm - m.pitch_mm) > 1e-9 * std::max(1.0, m.pitch_mm)) {
       return Error{"--truth " + request.truth_path + ": maps of prototype " + truth->prototype + " (pitch " +
-                   fmt("%.6g", truth->pitch_mm) + " mm), not of the session's " + m.prototype +
+                   format_number("%.6g", truth->pitch_mm) + " mm), not of the session's " + m.prototype +
                    ": write the truth with catra truth --prototype " + m.prototype};
     }
     const nlohmann::ordered_json scores = score_to_json(score_maps(m, *truth, options));
     body += "<table class=\"facts\">\n";
     for (const auto& [key, value] : scores.items()) {
-      body += row(key, value.is_null() ? "-" : (value.is_number_float() ? fmt("%.4g", value.get<double>()) : value.dump()));
+      body += row(key, value.is_null() ? "-" : (value.is_number_float() ? format_number("%.4g", value.get<double>()) : value.dump()));
     }
     body += "</table>\n";
     const std::string truth_dir = (fs::path(scratch_dir) / "truth").string();
@@ -299,8 +293,8 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     const std::optional<double> a_now = mean_attenuation_in_opacity(m), a_then = mean_attenuation_in_opacity(p);
     body += "<table><tr><th></th><th>previous</th><th>now</th><th>change</th></tr>\n";
     const auto delta = [&](const std::string& name, double then, double now, const char* f) {
-      body += "<tr><td>" + escape(name) + "</td><td>" + fmt(f, then) + "</td><td>" + fmt(f, now) + "</td><td>" +
-              (now - then >= 0 ? "+" : "") + fmt(f, now - then) + "</td></tr>\n";
+      body += "<tr><td>" + escape(name) + "</td><td>" + format_number(f, then) + "</td><td>" + format_number(f, now) + "</td><td>" +
+              (now - then >= 0 ? "+" : "") + format_number(f, now - then) + "</td></tr>\n";
     };
     delta("opacity area (mm²)", p.summary.opacity_area_mm2, m.summary.opacity_area_mm2, "%.2f");
     if (a_now && a_then) delta("mean attenuation in the opacity", *a_then, *a_now, "%.3f");

@@ -10,12 +10,6 @@
 namespace catra::report {
 namespace {
 
-std::string fmt(const char* format, double v) {
-  char s[64];
-  std::snprintf(s, sizeof s, format, v);
-  return s;
-}
-
 constexpr double kWidth = 960.0;     // SVG user units
 constexpr double kLeft = 110.0;      // task names
 constexpr double kRight = 20.0;
@@ -62,14 +56,14 @@ std::string answer_timeline_svg(const std::vector<LoggedTrial>& trials) {
   const double height = kTop + kRowHeight * static_cast<double>(rows.size()) + kAxisHeight;
   const auto x_of = [&](double minutes) { return kLeft + plot_w * minutes / axis_min; };
 
-  std::string svg = "<svg class=\"timeline\" viewBox=\"0 0 " + fmt("%.0f", kWidth) + " " + fmt("%.0f", height) +
+  std::string svg = "<svg class=\"timeline\" viewBox=\"0 0 " + format_number("%.0f", kWidth) + " " + format_number("%.0f", height) +
                     "\" role=\"img\" aria-label=\"answers over the session's time\">\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const double y = kTop + kRowHeight * (static_cast<double>(r) + 0.5);
-    svg += "<text x=\"" + fmt("%.1f", kLeft - 8) + "\" y=\"" + fmt("%.1f", y + 4) +
+    svg += "<text x=\"" + format_number("%.1f", kLeft - 8) + "\" y=\"" + format_number("%.1f", y + 4) +
            "\" text-anchor=\"end\" class=\"task\">" + escape(task_name(rows[r])) + "</text>\n";
-    svg += "<line x1=\"" + fmt("%.1f", kLeft) + "\" x2=\"" + fmt("%.1f", kWidth - kRight) + "\" y1=\"" + fmt("%.1f", y) +
-           "\" y2=\"" + fmt("%.1f", y) + "\" class=\"row\"/>\n";
+    svg += "<line x1=\"" + format_number("%.1f", kLeft) + "\" x2=\"" + format_number("%.1f", kWidth - kRight) + "\" y1=\"" + format_number("%.1f", y) +
+           "\" y2=\"" + format_number("%.1f", y) + "\" class=\"row\"/>\n";
   }
   for (const LoggedTrial& lt : trials) {
     const Trial& t = lt.trial;
@@ -79,28 +73,28 @@ std::string answer_timeline_svg(const std::vector<LoggedTrial>& trials) {
     // "Yes" answers above the line, "no" below, so that runs read at a glance.
     const double dy = yes ? -6.0 : 6.0;
     const double x = x_of(t.session_time_s / 60.0);
-    svg += "<circle cx=\"" + fmt("%.1f", x) + "\" cy=\"" + fmt("%.1f", y + dy) + "\" r=\"3\" fill=\"" +
+    svg += "<circle cx=\"" + format_number("%.1f", x) + "\" cy=\"" + format_number("%.1f", y + dy) + "\" r=\"3\" fill=\"" +
            (yes ? kYesColour : kNoColour) + "\"><title>#" + std::to_string(t.index + 1) + " " +
-           task_name(t.presented.stimulus.task) + " at " + fmt("%.1f", t.session_time_s) + " s: " +
+           task_name(t.presented.stimulus.task) + " at " + format_number("%.1f", t.session_time_s) + " s: " +
            (yes ? answer_words(t.presented.stimulus.task).yes : answer_words(t.presented.stimulus.task).no) +
            // The PSF task's second answer: is the halo wider or narrower.
            (t.presented.stimulus.task == Task::kPsf ? (t.response.yes2 ? ", wider" : ", narrower") : "") +
            "</title></circle>\n";
     if (t.response.realigned) {
-      svg += "<line x1=\"" + fmt("%.1f", x) + "\" x2=\"" + fmt("%.1f", x) + "\" y1=\"" + fmt("%.1f", y - 15) +
-             "\" y2=\"" + fmt("%.1f", y + 15) + "\" class=\"realigned\"/>\n";
+      svg += "<line x1=\"" + format_number("%.1f", x) + "\" x2=\"" + format_number("%.1f", x) + "\" y1=\"" + format_number("%.1f", y - 15) +
+             "\" y2=\"" + format_number("%.1f", y + 15) + "\" class=\"realigned\"/>\n";
     }
   }
   const double axis_y = kTop + kRowHeight * static_cast<double>(rows.size());
-  svg += "<line x1=\"" + fmt("%.1f", kLeft) + "\" x2=\"" + fmt("%.1f", kWidth - kRight) + "\" y1=\"" + fmt("%.1f", axis_y) +
-         "\" y2=\"" + fmt("%.1f", axis_y) + "\" class=\"axis\"/>\n";
+  svg += "<line x1=\"" + format_number("%.1f", kLeft) + "\" x2=\"" + format_number("%.1f", kWidth - kRight) + "\" y1=\"" + format_number("%.1f", axis_y) +
+         "\" y2=\"" + format_number("%.1f", axis_y) + "\" class=\"axis\"/>\n";
   for (double m = 0.0; m <= axis_min + 1e-9; m += step_min) {
-    svg += "<line x1=\"" + fmt("%.1f", x_of(m)) + "\" x2=\"" + fmt("%.1f", x_of(m)) + "\" y1=\"" + fmt("%.1f", axis_y) +
-           "\" y2=\"" + fmt("%.1f", axis_y + 5) + "\" class=\"axis\"/>\n";
-    svg += "<text x=\"" + fmt("%.1f", x_of(m)) + "\" y=\"" + fmt("%.1f", axis_y + 18) + "\" text-anchor=\"middle\">" +
-           fmt("%.0f", m) + "</text>\n";
+    svg += "<line x1=\"" + format_number("%.1f", x_of(m)) + "\" x2=\"" + format_number("%.1f", x_of(m)) + "\" y1=\"" + format_number("%.1f", axis_y) +
+           "\" y2=\"" + format_number("%.1f", axis_y + 5) + "\" class=\"axis\"/>\n";
+    svg += "<text x=\"" + format_number("%.1f", x_of(m)) + "\" y=\"" + format_number("%.1f", axis_y + 18) + "\" text-anchor=\"middle\">" +
+           format_number("%.0f", m) + "</text>\n";
   }
-  svg += "<text x=\"" + fmt("%.1f", kLeft + plot_w / 2) + "\" y=\"" + fmt("%.1f", axis_y + 33) +
+  svg += "<text x=\"" + format_number("%.1f", kLeft + plot_w / 2) + "\" y=\"" + format_number("%.1f", axis_y + 33) +
          "\" text-anchor=\"middle\">session time (minutes)</text>\n";
   svg += "</svg>\n";
   return svg;
@@ -133,7 +127,7 @@ std::string answer_table_html(const std::vector<LoggedTrial>& trials) {
     const AnswerWords words = answer_words(task);
     html += "<tr><td>" + escape(task_name(task)) + "</td><td>" + std::to_string(r.answers) + "</td><td>" +
             std::to_string(r.yes) + " " + escape(words.yes) + "</td><td>" + std::to_string(r.answers - r.yes) + " " +
-            escape(words.no) + "</td><td>" + fmt("%.2f s", median) + "</td><td>" + std::to_string(r.realigned) +
+            escape(words.no) + "</td><td>" + format_number("%.2f s", median) + "</td><td>" + std::to_string(r.realigned) +
             "</td></tr>\n";
   }
   html += "</table>\n";
