@@ -65,6 +65,14 @@ CREATE TABLE trials (
 
 }  // namespace
 
+// Long enough for any reader's transaction, short enough that a log another
+// process really holds fails while the person is still there to hear why.
+constexpr int kBusyTimeoutMs = 5000;
+
+SessionLog::SessionLog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+}
+
 SessionLog::~SessionLog() { sqlite3_close(db_); }
 
 // What a failed write means for the person's answers: a full disk, a file

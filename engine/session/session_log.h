@@ -72,7 +72,12 @@ class SessionLog {
   const std::string& path() const { return path_; }
 
  private:
-  SessionLog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  // Waits up to kBusyTimeoutMs for a lock another connection holds, rather
+  // than failing at once: anyone may read a live session's log (a monitor, a
+  // report, `sqlite3` by hand), and a reader's shared lock at the moment the
+  // log is created (before it is in write-ahead-log mode) or checkpointed
+  // would otherwise stop the session with "database is locked".
+  SessionLog(sqlite3* db, std::string path);
   Status exec(const std::string& sql);
   Error sql_error(const std::string& what) const;
   static Result<std::unique_ptr<SessionLog>> open_existing(const std::string& path, bool read_only);

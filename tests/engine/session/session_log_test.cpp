@@ -6,8 +6,11 @@
 
 #include <sqlite3.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -144,6 +147,75 @@ TEST(SessionLog, SubjectsAreKeptAsSaltedHashesUnlessAsked) {
   auto refused = test::run_catra("screen --quiet --keep-subject-id --out " + test::shell_quote(dir + "/f"));
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("--subject"), std::string::npos) << refused.err;
+}
+
+// Anyone may read a live session's log (a monitor, `sqlite3` by hand, the
+// tests that kill a running session). A reader's lock must make the session
+// wait a moment, never stop it: before the busy timeout, a reader that opened
+// the file in the instant before it was in write-ahead-log mode stopped the
+// session with "database is locked" (the CI failure of stop 24).
+TEST(SessionLog, AReaderOfALiveLogNeverStopsTheSession) {
+  const std::string dir = test::temp_dir("session-log-reader");
+  SessionRecord record;
+  record.options_json = "{}";
+  record.prototype_name = "dual_lcd";
+  record.observer = "simulated";
+  record.software_version = "test";
+  std::atomic<bool> done{false};
+  std::atomic<int> path_index{0};
+  std::atomic<int> reads{0};
+  // The reader opens whatever log is being created, as fast as it can.
+  std::thread reader([&] {
+    while (!done) {
+      const std::string path = dir + "/" + std::to_string(path_index.load()) + ".sqlite";
+      if (!fs::exists(path)) continue;
+      sqlite3* db = nullptr;
+      if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+        sqlite3_stmt* st = nullptr;
+        if (sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM meta", -1, &st, nullptr) == SQLITE_OK) {
+          (void)sqlite3_step(st);
+        }
+        sqlite3_finalize(st);
+        ++reads;
+      }
+      sqlite3_close(db);
+    }
+  });
+  for (int k = 0; k < 60; ++k) {
+    path_index = k;
+    auto log = SessionLog::create(dir + "/" + std::to_string(k) + ".sqlite", record);
+    EXPECT_TRUE(log.ok()) << "log " << k << ": " << log.error().message;
+  }
+  done = true;
+  reader.join();
+  EXPECT_GT(reads.load(), 0);  // the reader did read while logs were created
+}
+
+// A writer that holds the log for a moment (another connection's write
+// transaction) delays an answer's write; it does not lose it.
+TEST(SessionLog, AnAnswerWaitsForAnotherWritersTransaction) {
+  const std::string dir = test::temp_dir("session-log-wait");
+  const std::string db = dir + "/session.sqlite";
+  fs::copy_file(std::string(CATRA_TEST_DATA) + "/logs/schema-1-phone-paper.sqlite", db);
+  auto log = SessionLog::open(db);
+  ASSERT_TRUE(log.ok()) << log.error().message;
+  auto trials = log.value()->trials();
+  ASSERT_TRUE(trials.ok());
+  Trial next = trials.value().back().trial;
+  next.index = static_cast<int>(trials.value().size());
+
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE;", nullptr, nullptr, nullptr), SQLITE_OK);
+  std::thread release([other] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    sqlite3_exec(other, "COMMIT;", nullptr, nullptr, nullptr);
+  });
+  const Status appended = log.value()->append(next, 0.0);  // while `other` holds the write lock
+  release.join();
+  sqlite3_close(other);
+  EXPECT_TRUE(appended.ok()) << appended.error().message;
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM trials"), std::to_string(next.index + 1));
 }
 
 }  // namespace
