@@ -23,11 +23,9 @@ import pathlib
 import subprocess
 import sys
 
+from readme_markers import update_readme
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BEGIN = "<!-- camera-study:begin -->"
-END = "<!-- camera-study:end -->"
-EVAL_BEGIN = "<!-- camera-eval:begin -->"
-EVAL_END = "<!-- camera-eval:end -->"
 EYES = ["e1-healthy", "e2-nuclear", "e3-cortical", "e4-psc", "e5-scratch", "e6-uniform", "e7-spots-tired"]
 STRATEGIES = ["paper", "quest", "bayes"]
 OBSERVERS = ["simulated", "camera"]
@@ -122,20 +120,11 @@ def main():
                       f"{r['opacities_missed']} of {r['opacities_true']} | {r['false_clear']} of {r['with_cataract']} |")
     eval_table = "\n".join(ev)
     print(eval_table)
-    if a.update_readme and have_eval:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        head, rest = text.split(EVAL_BEGIN, 1)
-        _, tail = rest.split(EVAL_END, 1)
-        readme.write_text(head + EVAL_BEGIN + "\n" + eval_table + "\n" + EVAL_END + tail)
     if a.update_readme:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        if BEGIN not in text or END not in text:
-            sys.exit("README.md has no camera-study markers")
-        head, rest = text.split(BEGIN, 1)
-        _, tail = rest.split(END, 1)
-        readme.write_text(head + BEGIN + "\n" + table + "\n" + END + tail)
+        sections = {"camera-study": table}
+        if have_eval:
+            sections["camera-eval"] = eval_table
+        update_readme(ROOT / "README.md", sections)
 
 
 if __name__ == "__main__":

@@ -15,9 +15,9 @@ import pathlib
 import subprocess
 import sys
 
+from readme_markers import update_readme
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BEGIN = "<!-- paper-scores:begin -->"
-END = "<!-- paper-scores:end -->"
 
 
 def run(args):
@@ -63,13 +63,7 @@ def main():
     table = "\n".join(lines)
     print(table)
     if a.update_readme:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        if BEGIN not in text or END not in text:
-            sys.exit("README.md has no paper-scores markers")
-        head, rest = text.split(BEGIN, 1)
-        _, tail = rest.split(END, 1)
-        readme.write_text(head + BEGIN + "\n" + table + "\n" + END + tail)
+        update_readme(ROOT / "README.md", {"paper-scores": table})
 
 
 if __name__ == "__main__":

@@ -9,9 +9,10 @@ The test Cli.EveryOptionOfEveryCommandIsInTheReadme fails when an option of
 some --help is not in the README.
 """
 import os
-import re
 import subprocess
 import sys
+
+from readme_markers import update_readme
 
 COMMANDS = ["screen", "truth", "score", "study run", "study repeatability", "quest", "calibrate", "display",
             "export", "render", "report"]
@@ -20,22 +21,12 @@ COMMANDS = ["screen", "truth", "score", "study run", "study repeatability", "que
 def main():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     catra = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build", "apps", "catra")
-    parts = ["<!-- cli-reference:begin -->",
-             "Generated from each command's `--help` by `scripts/readme_cli_reference.py`.", ""]
+    parts = ["Generated from each command's `--help` by `scripts/readme_cli_reference.py`.", ""]
     for command in COMMANDS:
         text = subprocess.run([catra] + command.split() + ["--help"], check=True, capture_output=True,
                               text=True).stdout.rstrip()
         parts += [f"#### `catra {command}`", "", "```text", text, "```", ""]
-    parts.append("<!-- cli-reference:end -->")
-    readme = os.path.join(root, "README.md")
-    with open(readme) as f:
-        s = f.read()
-    block = "\n".join(parts)
-    new, n = re.subn(r"<!-- cli-reference:begin -->.*?<!-- cli-reference:end -->", lambda m: block, s, flags=re.S)
-    if n != 1:
-        sys.exit("README.md: the cli-reference markers are missing")
-    with open(readme, "w") as f:
-        f.write(new)
+    update_readme(os.path.join(root, "README.md"), {"cli-reference": "\n".join(parts)})
 
 
 if __name__ == "__main__":

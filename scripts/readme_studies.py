@@ -21,18 +21,12 @@ import subprocess
 import sys
 import time
 
+from readme_markers import update_readme
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CATRA = pathlib.Path(os.environ.get("CATRA") or ROOT / "build/apps/catra")
 THREADS = os.environ.get("CATRA_THREADS")
 STRATEGIES = ("paper", "quest", "bayes")
-BEGIN, END = "<!-- repeatability:begin -->", "<!-- repeatability:end -->"
-QBEGIN, QEND = "<!-- quest-vs-paper:begin -->", "<!-- quest-vs-paper:end -->"
-
-
-def replace_between(text, begin, end, body):
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    return head + begin + "\n" + body + "\n" + end + tail
 
 
 def final_sessions(out):
@@ -126,10 +120,8 @@ def main():
                      f"{f(r['coefficient_of_repeatability'])} | {f(r['icc'])} | {f(r['bland_altman_mean_difference'])} | "
                      f"{f(r['bland_altman_lower_limit'])} .. {f(r['bland_altman_upper_limit'])} |")
     qvp = study("quest-vs-paper")
-    readme = ROOT / "README.md"
-    text = replace_between(readme.read_text(), BEGIN, END, "\n".join(lines))
-    text = replace_between(text, QBEGIN, QEND, quest_vs_paper_table(qvp))
-    readme.write_text(text)
+    update_readme(ROOT / "README.md", {"repeatability": "\n".join(lines),
+                                       "quest-vs-paper": quest_vs_paper_table(qvp)})
     print("updated README.md and docs/images/")
     print("\nspeed-accuracy, medians at each response budget:")
     print(speed_accuracy_summary(sa))

@@ -26,9 +26,9 @@ import shutil
 import subprocess
 import sys
 
+from readme_markers import update_readme
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BEGIN = "<!-- render-figure5:begin -->"
-END = "<!-- render-figure5:end -->"
 EYES = ["e1-healthy", "e2-nuclear", "e3-cortical", "e4-psc", "e5-scratch", "e6-uniform", "e7-spots-tired"]
 # (name, image, extra render options, exposure stops)
 SCENES = [
@@ -103,13 +103,7 @@ def main():
     table = "\n".join(lines)
     print(table)
     if a.update_readme:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        if BEGIN not in text or END not in text:
-            sys.exit("README.md has no render-figure5 markers")
-        head, rest = text.split(BEGIN, 1)
-        _, tail = rest.split(END, 1)
-        readme.write_text(head + BEGIN + "\n" + table + "\n" + END + tail)
+        update_readme(ROOT / "README.md", {"render-figure5": table})
 
 
 if __name__ == "__main__":

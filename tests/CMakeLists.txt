@@ -110,6 +110,13 @@ if(TARGET catra_python_planner)
     PASS_REGULAR_EXPRESSION "threshold -2[0-4]\\.[0-9] dB \\(SD [0-9.]+\\), slope")
 endif()
 
+# The README's generated sections are replaced in one place (scripts/readme_markers.py).
+add_test(NAME Scripts.ReadmeMarkersReplaceOneSectionOrNothing
+         COMMAND /usr/bin/python3 -m unittest -v test_readme_markers
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(Scripts.ReadmeMarkersReplaceOneSectionOrNothing PROPERTIES
+  LABELS docs ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)
 target_link_libraries(catra_bench PRIVATE catra_studies catra_engine_session catra_observers catra_display_layout benchmark::benchmark)
