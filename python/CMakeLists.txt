@@ -9,9 +9,17 @@
 # interpreter's ABI, and python3-questplus (the reference the tests replay
 # against) is installed for Debian's.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the bindings are built for")
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+# Missing, they stop the configure with what to do, not CMake's search paths.
+set(catra_python_missing "scripts/install-deps.sh installs them (apt: python3-dev pybind11-dev), or configure with -DCATRA_PYTHON=OFF to build catra without its Python bindings")
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(NOT Python3_FOUND)
+  message(FATAL_ERROR "The Python bindings need Python 3's headers for ${Python3_EXECUTABLE}, not found: ${catra_python_missing}.")
+endif()
 set(PYBIND11_FINDPYTHON ON)
-find_package(pybind11 2.10 CONFIG REQUIRED)
+find_package(pybind11 2.10 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(FATAL_ERROR "The Python bindings need pybind11 2.10 or newer, not found: ${catra_python_missing}.")
+endif()
 
 # The extension links the planner's static libraries: they must be
 # position-independent.
