@@ -47,11 +47,13 @@ double CameraParams::deg_per_px() const {
   return std::atan(pixel_pitch_um * 1e-3 / focal_length_mm) * 180.0 / std::numbers::pi;
 }
 
-double SensorPicture::disk_sum(double radius_px) const {
+double SensorPicture::disk_sum(double radius_px, double clipped_e) const {
   double sum = 0.0;
   for (int y = -radius; y <= radius; ++y) {
     for (int x = -radius; x <= radius; ++x) {
-      if (x * x + y * y <= radius_px * radius_px) sum += at(x, y);
+      if (x * x + y * y > radius_px * radius_px) continue;
+      const double v = at(x, y);
+      sum += std::isinf(v) ? clipped_e : v;
     }
   }
   return sum;
@@ -173,19 +175,47 @@ SensorPicture CameraObserver::hdr(const Light& light, double l, int r, Rng& rng)
 
 namespace {
 
-double finite_disk_sum(const SensorPicture& pic, double radius_px, double full_well) {
-  double sum = 0.0;
-  for (int y = -pic.radius; y <= pic.radius; ++y) {
-    for (int x = -pic.radius; x <= pic.radius; ++x) {
-      if (x * x + y * y > radius_px * radius_px) continue;
-      const double v = pic.at(x, y);
-      sum += std::isinf(v) ? full_well : v;
-    }
-  }
-  return sum;
+// Whether window pixel (x, y) (visual-field coordinates, y up) is in the
+// Landolt C of stroke `stroke_px` opening towards orientation k of n: the
+// ring between 1.5 and 2.5 strokes from the centre, less the gap of one
+// stroke's width on the opening's side.
+bool in_landolt_c(int x, int y, int orientation, int n, double stroke_px) {
+  const double rr = std::hypot(x, y);
+  if (rr < 1.5 * stroke_px || rr > 2.5 * stroke_px) return false;
+  const double a = 2.0 * std::numbers::pi * orientation / n;
+  const double along = x * std::cos(a) + y * std::sin(a);
+  const double across = -x * std::sin(a) + y * std::cos(a);
+  return !(along > 0.0 && std::abs(across) < stroke_px / 2.0);
 }
 
 }  // namespace
+
+const CameraObserver::LandoltTemplates& CameraObserver::landolt_templates(int n) {
+  if (landolt_.n == n) return landolt_;
+  const double deg_px = p_.deg_per_px();
+  const double stroke_px = p_.letter_stroke_deg / deg_px;
+  const int rw = static_cast<int>(std::ceil(p_.window_radius_deg / deg_px));
+  const int side = 2 * rw + 1;
+  landolt_ = LandoltTemplates{};
+  landolt_.n = n;
+  for (int k = 0; k < n; ++k) {
+    std::vector<unsigned char> inside(static_cast<std::size_t>(side) * side, 0);
+    double mean = 0.0;
+    int count = 0;
+    for (int y = -rw; y <= rw; ++y) {
+      for (int x = -rw; x <= rw; ++x) {
+        if (x * x + y * y > rw * rw) continue;
+        const bool in = in_landolt_c(x, y, k, n, stroke_px);
+        inside[static_cast<std::size_t>((y + rw) * side + x + rw)] = in ? 1 : 0;
+        mean += in ? 1.0 : 0.0;
+        ++count;
+      }
+    }
+    landolt_.inside.push_back(std::move(inside));
+    landolt_.mean.push_back(mean / count);
+  }
+  return landolt_;
+}
 
 Response CameraObserver::respond(const Presented& pr, int trial_index) {
   const auto index = static_cast<std::uint64_t>(trial_index);
@@ -213,14 +243,14 @@ Response CameraObserver::respond(const Presented& pr, int trial_index) {
       const SensorPicture pic = expose(expected(ring, s.luminance_rel, 1.0, small_r), small_r, noise);
       const auto ref = expected(calibration, s.luminance_rel, 1.0, small_r);
       SensorPicture ref_pic{small_r, ref};
-      r.yes = finite_disk_sum(pic, disk_px, p_.full_well_e) >= p_.ring_seen_share * ref_pic.disk_sum(disk_px);
+      r.yes = pic.disk_sum(disk_px, p_.full_well_e) >= p_.ring_seen_share * ref_pic.disk_sum(disk_px);
       break;
     }
     case Task::kScan: {
       const Light light = trace(pr.lens_xy_mm, pr.beam_radius_mm, false);
       const SensorPicture pic = expose(expected(light, s.luminance_rel, 1.0, small_r), small_r, noise);
       SensorPicture ref{small_r, expected(trace(pr.lens_xy_mm, pr.beam_radius_mm, true), s.luminance_rel, 1.0, small_r)};
-      r.yes = finite_disk_sum(pic, disk_px, p_.full_well_e) < (1.0 - p_.fading_threshold) * ref.disk_sum(disk_px);
+      r.yes = pic.disk_sum(disk_px, p_.full_well_e) < (1.0 - p_.fading_threshold) * ref.disk_sum(disk_px);
       break;
     }
     case Task::kBrightness: {
@@ -229,7 +259,7 @@ Response CameraObserver::respond(const Presented& pr, int trial_index) {
       const SensorPicture ref = expose(expected(trace(pr.reference_lens_xy_mm, pr.reference_beam_radius_mm, false),
                                                 s.reference_luminance_rel, 1.0, small_r),
                                        small_r, noise);
-      r.yes = finite_disk_sum(test, disk_px, p_.full_well_e) > finite_disk_sum(ref, disk_px, p_.full_well_e);
+      r.yes = test.disk_sum(disk_px, p_.full_well_e) > ref.disk_sum(disk_px, p_.full_well_e);
       break;
     }
     case Task::kContrast: {
@@ -240,14 +270,7 @@ Response CameraObserver::respond(const Presented& pr, int trial_index) {
       const int rw = static_cast<int>(std::ceil(p_.window_radius_deg / deg_px));
       const int side = 2 * rw + 1;
       const int n = std::max(1, s.n_orientations);
-      auto in_letter = [&](int x, int y, int orientation) {
-        const double rr = std::hypot(x, y);
-        if (rr < 1.5 * stroke_px || rr > 2.5 * stroke_px) return false;
-        const double a = 2.0 * std::numbers::pi * orientation / n;
-        const double along = x * std::cos(a) + y * std::sin(a);
-        const double across = -x * std::sin(a) + y * std::cos(a);
-        return !(along > 0.0 && std::abs(across) < stroke_px / 2.0);
-      };
+      auto in_letter = [&](int x, int y, int orientation) { return in_landolt_c(x, y, orientation, n, stroke_px); };
       // The pattern in visual-field coordinates (y up; the camera's picture
       // turned upright): window white, letter darker by the contrast.
       std::vector<double> pattern(static_cast<std::size_t>(side) * side, 0.0);
@@ -291,25 +314,18 @@ Response CameraObserver::respond(const Presented& pr, int trial_index) {
       const SensorPicture pic = expose(image, rw, noise);
       // Correlation with each orientation's zero-mean template: the letter
       // is dark, so the right one correlates least with the light.
+      const LandoltTemplates& templates = landolt_templates(n);
       int best = 0;
       double best_score = INFINITY;
       for (int k = 0; k < n; ++k) {
-        double mean = 0.0;
-        int count = 0;
-        for (int y = -rw; y <= rw; ++y) {
-          for (int x = -rw; x <= rw; ++x) {
-            if (x * x + y * y > rw * rw) continue;
-            mean += in_letter(x, y, k) ? 1.0 : 0.0;
-            ++count;
-          }
-        }
-        mean /= count;
+        const std::vector<unsigned char>& inside = templates.inside[static_cast<std::size_t>(k)];
+        const double mean = templates.mean[static_cast<std::size_t>(k)];
         double score = 0.0;
         for (int y = -rw; y <= rw; ++y) {
           for (int x = -rw; x <= rw; ++x) {
             if (x * x + y * y > rw * rw) continue;
             const double v = std::isinf(pic.at(x, y)) ? p_.full_well_e : pic.at(x, y);
-            score += v * ((in_letter(x, y, k) ? 1.0 : 0.0) - mean);
+            score += v * ((inside[static_cast<std::size_t>((y + rw) * side + x + rw)] ? 1.0 : 0.0) - mean);
           }
         }
         if (score < best_score) {

@@ -46,6 +46,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -91,7 +92,10 @@ struct SensorPicture {
   std::vector<double> e;  // row-major
   double at(int x, int y) const { return e[static_cast<std::size_t>((y + radius) * (2 * radius + 1) + (x + radius))]; }
   // Sum over the pixels whose centres lie within `radius_px` of the centre.
-  double disk_sum(double radius_px) const;
+  // A clipped pixel (infinite: its well overflowed, see expose) counts as
+  // `clipped_e`: the full well for a picture the camera took, infinity (the
+  // sum is then infinite) where no pixel can clip.
+  double disk_sum(double radius_px, double clipped_e = std::numeric_limits<double>::infinity()) const;
 };
 
 class CameraObserver final : public Observer {
@@ -122,6 +126,18 @@ class CameraObserver final : public Observer {
  private:
   SensorPicture expose(const std::vector<double>& expected_e, int radius_px, class Rng& rng) const;
   SensorPicture hdr(const Light& light, double l, int radius_px, class Rng& rng) const;
+  // The contrast rule's orientation templates for `n` orientations: per
+  // orientation, 1 for each window pixel (row-major, side 2 window + 1)
+  // inside the letter turned that way, and the template's mean over the
+  // window. They depend on n and the camera's parameters alone, so they are
+  // made once (the hypot per pixel was most of a contrast trial).
+  struct LandoltTemplates {
+    int n = 0;
+    std::vector<std::vector<unsigned char>> inside;
+    std::vector<double> mean;
+  };
+  const LandoltTemplates& landolt_templates(int n);
+  LandoltTemplates landolt_;
   Eye eye_;
   Prototype prototype_;
   std::uint64_t seed_;
