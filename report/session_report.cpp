@@ -254,7 +254,7 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
             escape(truth->prototype) + "). The scores are those of <code>catra score</code> (docs/maps-json.md).</p>\n";
     ScoreOptions options;
     options.fovea_radius_deg = request.fovea_radius_deg;
-    if (std::abs(truth->pitch_mm - m.pitch_mm) > 1e-9 * std::max(1.0, m.pitch_mm)) {
+    if (!same_lattice(*truth, m)) {
       return Error{"--truth " + request.truth_path + ": maps of prototype " + truth->prototype + " (pitch " +
                    format_number("%.6g", truth->pitch_mm) + " mm), not of the session's " + m.prototype +
                    ": write the truth with catra truth --prototype " + m.prototype};
@@ -302,7 +302,7 @@ Result<ReportPage> make_report(const ReportRequest& request, const std::string& 
     delta("pupil radius (mm)", p.pupil_radius_mm.mean, m.pupil_radius_mm.mean, "%.2f");
     body += "<tr><td>verdict</td><td>" + escape(outcome_of(p)) + "</td><td>" + escape(outcome_of(m)) +
             "</td><td></td></tr>\n</table>\n";
-    if (std::abs(p.pitch_mm - m.pitch_mm) > 1e-9 * std::max(1.0, m.pitch_mm)) {
+    if (!same_lattice(p, m)) {
       body += "<p class=\"note\">The previous session used another lattice (prototype " + escape(p.prototype) +
               "): its maps cannot be compared cell by cell, only the figures above.</p>\n";
       page.notes.push_back("--previous: another lattice (prototype " + p.prototype + "); maps not compared cell by cell");

@@ -3,6 +3,8 @@
 // measured is absent from every cell (std::nullopt), never zero.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -96,6 +98,14 @@ struct MapSet {
   // "max-minutes"). Empty for truth maps.
   std::string stop_reason;
 };
+
+// Whether two map sets are on one lattice, so that cell (i, j) is the same
+// place on the lens in both: the same pitch, to rounding (cell (i, j) is
+// centred on (i, j) x pitch from the optical axis, docs/maps-json.md).
+// Comparing maps cell by cell needs it.
+inline bool same_lattice(const MapSet& a, const MapSet& b) {
+  return std::abs(a.pitch_mm - b.pitch_mm) <= 1e-9 * std::max({1.0, a.pitch_mm, b.pitch_mm});
+}
 
 // The screening verdict of a P(cataract_present) (MapSummary::cataract_outcome).
 inline const char* cataract_outcome_for(double p) {

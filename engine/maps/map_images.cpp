@@ -170,7 +170,7 @@ Status write_comparison_images(const MapSet& estimate, const MapSet& truth, cons
   if (estimate.cells.empty() && truth.cells.empty()) return {};
   // Cells are compared by their lattice index, which means the same place on
   // the lens only on the same lattice.
-  if (std::abs(estimate.pitch_mm - truth.pitch_mm) > 1e-9 * std::max(1.0, truth.pitch_mm)) {
+  if (!same_lattice(estimate, truth)) {
     return Error{"the estimate's lattice pitch (" + std::to_string(estimate.pitch_mm) + " mm, prototype " +
                  estimate.prototype + ") is not the truth's (" + std::to_string(truth.pitch_mm) + " mm, prototype " +
                  truth.prototype + "): write the truth for the session's prototype (catra truth --prototype " +
