@@ -12,8 +12,10 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the bindings 
 # Missing, they stop the configure with what to do, not CMake's search paths.
 set(catra_python_missing "scripts/install-deps.sh installs them (apt: python3-dev pybind11-dev), or configure with -DCATRA_PYTHON=OFF to build catra without its Python bindings")
 find_package(Python3 COMPONENTS Interpreter Development.Module)
-if(NOT Python3_FOUND)
-  message(FATAL_ERROR "The Python bindings need Python 3's headers for ${Python3_EXECUTABLE}, not found: ${catra_python_missing}.")
+if(NOT Python3_Interpreter_FOUND)
+  message(FATAL_ERROR "The Python bindings are built for ${Python3_EXECUTABLE}, which is not there: ${catra_python_missing}.")
+elseif(NOT Python3_Development.Module_FOUND)
+  message(FATAL_ERROR "The Python bindings need the headers of ${Python3_EXECUTABLE} (Python ${Python3_VERSION}), not found: ${catra_python_missing}.")
 endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG QUIET)

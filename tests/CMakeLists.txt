@@ -77,6 +77,12 @@ if(Python3_FOUND)
   add_test(NAME Docs.LinksStayInTheRepository
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(Docs.LinksStayInTheRepository PROPERTIES LABELS docs)
+  # The README's generated sections are replaced in one place (scripts/readme_markers.py).
+  add_test(NAME Scripts.ReadmeMarkersReplaceOneSectionOrNothing
+           COMMAND ${Python3_EXECUTABLE} -m unittest -v test_readme_markers
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Scripts.ReadmeMarkersReplaceOneSectionOrNothing PROPERTIES
+    LABELS docs ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # An installed catra: `cmake --install` into a fresh prefix, then a project
@@ -109,13 +115,6 @@ if(TARGET catra_python_planner)
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
     PASS_REGULAR_EXPRESSION "threshold -2[0-4]\\.[0-9] dB \\(SD [0-9.]+\\), slope")
 endif()
-
-# The README's generated sections are replaced in one place (scripts/readme_markers.py).
-add_test(NAME Scripts.ReadmeMarkersReplaceOneSectionOrNothing
-         COMMAND /usr/bin/python3 -m unittest -v test_readme_markers
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-set_tests_properties(Scripts.ReadmeMarkersReplaceOneSectionOrNothing PROPERTIES
-  LABELS docs ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 
 # Benchmarks (Google Benchmark): speed is measured here, never asserted in tests.
 add_executable(catra_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/truth_bench.cpp)

@@ -119,6 +119,31 @@ TEST(CameraObserver, ReadsTheLandoltCWhenItHasContrast) {
   EXPECT_LT(right, 75);
 }
 
+// The contrast rule's templates are made once per orientation count and
+// kept: an observer that has answered with 8 orientations, then 4, then 8
+// answers each trial as an observer new to it does (the answer depends on the
+// trial alone). A low contrast, so that the answers differ from trial to trial.
+TEST(CameraObserver, ContrastAnswersDoNotDependOnTheTrialsBefore) {
+  const Prototype p = *builtin_prototype("dual_lcd");
+  const Eye eye = uniform_eye(0.7, 0.1, 1.0);
+  CameraObserver seasoned(eye, p, 11);
+  Presented pr;
+  pr.stimulus.task = Task::kContrast;
+  pr.beam_radius_mm = beam_radius_mm(p, 0);
+  pr.stimulus.contrast = 0.04;
+  int right = 0;
+  for (int k = 0; k < 36; ++k) {
+    pr.stimulus.n_orientations = (k / 12) % 2 == 0 ? 8 : 4;
+    pr.stimulus.orientation = (5 * k) % pr.stimulus.n_orientations;
+    const Response answer = seasoned.respond(pr, k);
+    CameraObserver fresh(eye, p, 11);
+    EXPECT_EQ(fresh.respond(pr, k).orientation, answer.orientation) << "trial " << k;
+    right += answer.yes ? 1 : 0;
+  }
+  EXPECT_GT(right, 0);   // the test is not of a letter never read ...
+  EXPECT_LT(right, 36);  // ... nor of one always read
+}
+
 TEST(CameraObserver, PsfMatchComparesHaloShareAndWidth) {
   const Prototype p = *builtin_prototype("dual_lcd");
   CameraObserver cam(uniform_eye(0.5, 0.4, 1.0), p, 8);  // beta = 0.4 / 0.9 = 0.44, sigma 1 deg

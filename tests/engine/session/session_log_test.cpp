@@ -165,18 +165,23 @@ TEST(SessionLog, AReaderOfALiveLogNeverStopsTheSession) {
   std::atomic<int> path_index{0};
   std::atomic<int> reads{0};
   // The reader opens whatever log is being created, as fast as it can.
+  // (Without the busy timeout, 26 of these 60 logs failed to be created here.)
   std::thread reader([&] {
     while (!done) {
       const std::string path = dir + "/" + std::to_string(path_index.load()) + ".sqlite";
-      if (!fs::exists(path)) continue;
+      std::error_code ec;
+      if (!fs::exists(path, ec)) {
+        std::this_thread::yield();
+        continue;
+      }
       sqlite3* db = nullptr;
       if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
         sqlite3_stmt* st = nullptr;
-        if (sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM meta", -1, &st, nullptr) == SQLITE_OK) {
-          (void)sqlite3_step(st);
+        if (sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM meta", -1, &st, nullptr) == SQLITE_OK &&
+            sqlite3_step(st) == SQLITE_ROW) {
+          ++reads;
         }
         sqlite3_finalize(st);
-        ++reads;
       }
       sqlite3_close(db);
     }
@@ -188,7 +193,7 @@ TEST(SessionLog, AReaderOfALiveLogNeverStopsTheSession) {
   }
   done = true;
   reader.join();
-  EXPECT_GT(reads.load(), 0);  // the reader did read while logs were created
+  EXPECT_GT(reads.load(), 0);  // the reader did read the logs as they were made
 }
 
 // A writer that holds the log for a moment (another connection's write
@@ -205,8 +210,11 @@ TEST(SessionLog, AnAnswerWaitsForAnotherWritersTransaction) {
   next.index = static_cast<int>(trials.value().size());
 
   sqlite3* other = nullptr;
-  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE;", nullptr, nullptr, nullptr), SQLITE_OK);
+  const int opened = sqlite3_open(db.c_str(), &other);
+  const int began = opened == SQLITE_OK ? sqlite3_exec(other, "BEGIN IMMEDIATE;", nullptr, nullptr, nullptr) : opened;
+  if (began != SQLITE_OK) sqlite3_close(other);
+  ASSERT_EQ(opened, SQLITE_OK);
+  ASSERT_EQ(began, SQLITE_OK);
   std::thread release([other] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     sqlite3_exec(other, "COMMIT;", nullptr, nullptr, nullptr);
