@@ -122,7 +122,8 @@ TEST(CameraObserver, ReadsTheLandoltCWhenItHasContrast) {
 // The contrast rule's templates are made once per orientation count and
 // kept: an observer that has answered with 8 orientations, then 4, then 8
 // answers each trial as an observer new to it does (the answer depends on the
-// trial alone). A low contrast, so that the answers differ from trial to trial.
+// trial alone). A contrast of 0.1% (the camera reads the C every time at
+// 0.4%), so that the answers differ from trial to trial.
 TEST(CameraObserver, ContrastAnswersDoNotDependOnTheTrialsBefore) {
   const Prototype p = *builtin_prototype("dual_lcd");
   const Eye eye = uniform_eye(0.7, 0.1, 1.0);
@@ -130,7 +131,7 @@ TEST(CameraObserver, ContrastAnswersDoNotDependOnTheTrialsBefore) {
   Presented pr;
   pr.stimulus.task = Task::kContrast;
   pr.beam_radius_mm = beam_radius_mm(p, 0);
-  pr.stimulus.contrast = 0.04;
+  pr.stimulus.contrast = 0.0003;
   int right = 0;
   for (int k = 0; k < 36; ++k) {
     pr.stimulus.n_orientations = (k / 12) % 2 == 0 ? 8 : 4;
