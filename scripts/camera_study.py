@@ -11,10 +11,11 @@ figures come from studies/eval-camera.toml). Figure 10: per cell, the
 measured attenuation minus the true one, in 8-bit units (x 255), for the
 camera's sessions: mean, RMS and the largest.
 
-Prints Markdown tables; with --update-readme, replaces the tables between
-the markers in README.md.
+Prints Markdown tables; with --update-docs, replaces the tables between
+the markers in docs/evaluation.md, each stamped with the commit, the binary
+and the machine.
 
-    python3 scripts/camera_study.py [--seed 3] [--update-readme]
+    python3 scripts/camera_study.py [--seed 3] [--update-docs]
 """
 import argparse
 import json
@@ -23,9 +24,10 @@ import pathlib
 import subprocess
 import sys
 
-from readme_markers import update_readme
+from readme_markers import stamp, update_page
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+PAGE = "docs/evaluation.md"
 EYES = ["e1-healthy", "e2-nuclear", "e3-cortical", "e4-psc", "e5-scratch", "e6-uniform", "e7-spots-tired"]
 STRATEGIES = ["paper", "quest", "bayes"]
 OBSERVERS = ["simulated", "camera"]
@@ -48,7 +50,7 @@ def main():
     ap.add_argument("--max-responses", type=int, default=3200)
     ap.add_argument("--catra", default=str(ROOT / "build/apps/catra"))
     ap.add_argument("--work", default=str(ROOT / "catra-out/camera-study"))
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true", help=f"write the tables into {PAGE}")
     a = ap.parse_args()
     work = pathlib.Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
@@ -99,7 +101,7 @@ def main():
     # the same for eval-camera-standard).
     import csv
     ev = ["Run `catra study run studies/eval-camera.toml --out catra-out/eval-camera` and the same for "
-          "`eval-camera-standard`, then `python3 scripts/camera_study.py --update-readme`.", "",
+          "`eval-camera-standard`, then `python3 scripts/camera_study.py --update-docs`.", "",
           "| strategy | observer | sessions (with cataract) | responses, median | minutes, median | Dice, median | "
           "attenuation MAE opaque, median | coverage90 opaque | opacities (3+ cells) missed | false clears |",
           "|---|---|---|---|---|---|---|---|---|---|"]
@@ -120,11 +122,14 @@ def main():
                       f"{r['opacities_missed']} of {r['opacities_true']} | {r['false_clear']} of {r['with_cataract']} |")
     eval_table = "\n".join(ev)
     print(eval_table)
-    if a.update_readme:
-        sections = {"camera-study": table}
+    if a.update_docs:
+        sections = {"camera-study": stamp(a.catra) + "\n\n" + table}
         if have_eval:
-            sections["camera-eval"] = eval_table
-        update_readme(ROOT / "README.md", sections)
+            # The studies ran before this script: the stamp says when their
+            # tables were read, by which checkout and on which machine.
+            sections["camera-eval"] = (stamp(a.catra, "Read from catra-out/eval-camera*/speed_accuracy_final.csv at")
+                                       + "\n\n" + eval_table)
+        update_page(ROOT / PAGE, sections)
 
 
 if __name__ == "__main__":

@@ -4,10 +4,11 @@
 Runs `catra screen --strategy paper`, `catra truth` and `catra score` for each
 example eye (../shared/eyes, else tests/golden/eyes) on each prototype, with
 one seed, and prints a Markdown table: responses, simulated minutes, Dice,
-attenuation error over the truly opaque cells. With --update-readme, replaces
-the table between the markers in README.md.
+attenuation error over the truly opaque cells. With --update-docs, replaces
+the table between the markers in docs/evaluation.md, stamped with the
+commit, the binary and the machine.
 
-    python3 scripts/paper_scores.py [--seed 1] [--update-readme]
+    python3 scripts/paper_scores.py [--seed 1] [--update-docs]
 """
 import argparse
 import json
@@ -15,9 +16,10 @@ import pathlib
 import subprocess
 import sys
 
-from readme_markers import update_readme
+from readme_markers import stamp, update_page
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+PAGE = "docs/evaluation.md"
 
 
 def run(args):
@@ -32,7 +34,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--catra", default=str(ROOT / "build/apps/catra"))
     ap.add_argument("--work", default=str(ROOT / "catra-out/paper-scores"))
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true", help=f"write the table into {PAGE}")
     a = ap.parse_args()
 
     eyes_dir = ROOT.parent / "shared" / "eyes"
@@ -62,8 +64,8 @@ def main():
         lines.append(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.1f} | {r[4]:.3f} | {r[5]} | {r[6]} | {r[7]} | {r[8]} |")
     table = "\n".join(lines)
     print(table)
-    if a.update_readme:
-        update_readme(ROOT / "README.md", {"paper-scores": table})
+    if a.update_docs:
+        update_page(ROOT / PAGE, {"paper-scores": stamp(a.catra) + "\n\n" + table})
 
 
 if __name__ == "__main__":

@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
-"""Reruns the studies the README shows and puts their results in it.
+"""Reruns the studies docs/evaluation.md shows and puts their results in it.
 
     python3 scripts/readme_studies.py
     CATRA=/path/to/catra CATRA_THREADS=1 python3 scripts/readme_studies.py
 
 runs `catra study run` on studies/speed-accuracy.toml, repeatability.toml and
 quest-vs-paper.toml (into catra-out/), copies the speed-against-accuracy
-charts to docs/images/, replaces the repeatability table and the three-way
+charts to docs/images/ (and stamps them), replaces the repeatability table and the three-way
 table of strategies paper, quest and bayes on the example eyes between the
-README's markers, and prints a short summary with each study's wall time.
+markers of docs/evaluation.md (each stamped with the commit, the binary and
+the machine), and prints a short summary with each study's wall time.
 CATRA names the catra binary (default build/apps/catra); CATRA_THREADS, when
 set, is passed as --threads (outputs are the same whatever the thread count).
 """
@@ -21,11 +22,12 @@ import subprocess
 import sys
 import time
 
-from readme_markers import update_readme
+from readme_markers import stamp, update_page
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CATRA = pathlib.Path(os.environ.get("CATRA") or ROOT / "build/apps/catra")
 THREADS = os.environ.get("CATRA_THREADS")
+PAGE = "docs/evaluation.md"
 STRATEGIES = ("paper", "quest", "bayes")
 
 
@@ -108,8 +110,11 @@ def main():
     sa = study("speed-accuracy")
     images = ROOT / "docs" / "images"
     images.mkdir(parents=True, exist_ok=True)
-    for chart in ("speed_accuracy_dice_vs_responses", "speed_accuracy_attenuation_vs_minutes"):
+    charts = {"speed_accuracy_dice_vs_responses": "Dice of the opacity map against responses",
+              "speed_accuracy_attenuation_vs_minutes": "Attenuation error against simulated minutes"}
+    for chart in charts:
         shutil.copy(sa / f"{chart}.png", images / f"{chart}.png")
+    charts_section = "\n\n".join([stamp(CATRA)] + [f"![{alt}](images/{chart}.png)" for chart, alt in charts.items()])
     rep = study("repeatability")
     rows = list(csv.DictReader(open(rep / "repeatability.csv")))
     lines = ["| measure | subjects x sessions | within-subject SD | coefficient of repeatability | ICC | Bland-Altman mean difference | 95% limits of agreement |",
@@ -120,9 +125,11 @@ def main():
                      f"{f(r['coefficient_of_repeatability'])} | {f(r['icc'])} | {f(r['bland_altman_mean_difference'])} | "
                      f"{f(r['bland_altman_lower_limit'])} .. {f(r['bland_altman_upper_limit'])} |")
     qvp = study("quest-vs-paper")
-    update_readme(ROOT / "README.md", {"repeatability": "\n".join(lines),
-                                       "quest-vs-paper": quest_vs_paper_table(qvp)})
-    print("updated README.md and docs/images/")
+    measured = stamp(CATRA)
+    update_page(ROOT / PAGE, {"repeatability": measured + "\n\n" + "\n".join(lines),
+                              "quest-vs-paper": measured + "\n\n" + quest_vs_paper_table(qvp),
+                              "speed-accuracy-charts": charts_section})
+    print(f"updated {PAGE} and docs/images/")
     print("\nspeed-accuracy, medians at each response budget:")
     print(speed_accuracy_summary(sa))
     print("\nquest-vs-paper, final maps on the example eyes:")

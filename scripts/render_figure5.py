@@ -13,11 +13,12 @@ ways:
   measured   from the session's maps.json.
 
 Prints a Markdown table of PSNR and SSIM against the reference (8-bit sRGB at
-the scene's exposure; render/image_compare.h) and, with --update-readme,
-replaces the table between the markers in README.md and writes the side by
-side pictures (input | reference | measured) into docs/images/render/.
+the scene's exposure; render/image_compare.h) and, with --update-docs,
+replaces the table between the markers in docs/evaluation.md (stamped with
+the commit, the binary and the machine) and writes the side by side
+pictures (input | reference | measured) into docs/images/render/.
 
-    python3 scripts/render_figure5.py [--seed 20261221] [--update-readme]
+    python3 scripts/render_figure5.py [--seed 20261221] [--update-docs]
 """
 import argparse
 import json
@@ -26,9 +27,10 @@ import shutil
 import subprocess
 import sys
 
-from readme_markers import update_readme
+from readme_markers import stamp, update_page
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+PAGE = "docs/evaluation.md"
 EYES = ["e1-healthy", "e2-nuclear", "e3-cortical", "e4-psc", "e5-scratch", "e6-uniform", "e7-spots-tired"]
 # (name, image, extra render options, exposure stops)
 SCENES = [
@@ -52,7 +54,7 @@ def main():
     ap.add_argument("--seed", type=int, default=20261221)
     ap.add_argument("--catra", default=str(ROOT / "build/apps/catra"))
     ap.add_argument("--work", default=str(ROOT / "catra-out/render-figure5"))
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true", help=f"write the table into {PAGE}")
     a = ap.parse_args()
     work = pathlib.Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
@@ -79,7 +81,7 @@ def main():
                      "--compare-to", ref / "view.exr", "--exposure-stops", stops, "--side-by-side", "--quiet"])
                 scores[kind] = json.loads((out / "render.json").read_text())["compared_to"]
             rows.append((eye, responses, minutes, scene, scores["truth"], scores["measured"]))
-            if a.update_readme and (eye, si) in PICTURES:
+            if a.update_docs and (eye, si) in PICTURES:
                 dest = ROOT / "docs/images/render" / f"{eye}-{'night' if si == 0 else 'reading'}.png"
                 dest.parent.mkdir(parents=True, exist_ok=True)
                 src = base / "measured" / "side-by-side.png"
@@ -102,8 +104,8 @@ def main():
                      f"{db(m['psnr_db'])} | {m['ssim']:.4f} |")
     table = "\n".join(lines)
     print(table)
-    if a.update_readme:
-        update_readme(ROOT / "README.md", {"render-figure5": table})
+    if a.update_docs:
+        update_page(ROOT / PAGE, {"render-figure5": stamp(a.catra) + "\n\n" + table})
 
 
 if __name__ == "__main__":

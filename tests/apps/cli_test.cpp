@@ -280,7 +280,8 @@ TEST(Cli, OpacityCriterionOutOfRangeExits2) {
 }
 
 // The commands a new user meets first: each --help, what it lists, and the
-// README that must name every option (issue 15, "Command-line polish").
+// command reference, docs/cli.md, that must name every option (issue 15,
+// "Command-line polish").
 const std::vector<std::string> kCommands = {"screen",    "truth",   "score",   "study run", "study repeatability",
                                             "quest",     "calibrate", "display", "export",  "render", "report"};
 
@@ -307,8 +308,8 @@ TEST(Cli, AnUnknownSubcommandIsNamedAndTheKnownOnesListed) {
 }
 
 // One test for the three rules, so each --help runs once.
-TEST(Cli, EveryHelpSaysCatraTakesQuietAndIsInTheReadme) {
-  const std::string readme = test::read_text(std::string(CATRA_DOCS_DIR) + "/../README.md");
+TEST(Cli, EveryHelpSaysCatraTakesQuietAndIsInTheCliPage) {
+  const std::string page = test::read_text(std::string(CATRA_DOCS_DIR) + "/cli.md");
   int checked = 0;
   for (const std::string& command : kCommands) {
     auto r = run_catra(command + " --help");
@@ -318,8 +319,8 @@ TEST(Cli, EveryHelpSaysCatraTakesQuietAndIsInTheReadme) {
     const std::vector<std::string> names = options_of(r.out);
     EXPECT_NE(std::find(names.begin(), names.end(), "--quiet"), names.end()) << command << " has no --quiet";
     for (const std::string& name : names) {
-      EXPECT_TRUE(contains(readme, name)) << "catra " << command << " " << name
-                                          << " is not in the README (python3 scripts/readme_cli_reference.py)";
+      EXPECT_TRUE(contains(page, name)) << "catra " << command << " " << name
+                                        << " is not in docs/cli.md (python3 scripts/docs_cli_reference.py)";
       ++checked;
     }
   }
