@@ -71,7 +71,7 @@ std::optional<PsychometricShape> psychometric_shape_from_name(const std::string&
 inline constexpr const char* kPsychometricShapeNames = "probit, logistic, weibull";
 
 // The standard observer's parameters (eye-model.md 6, "Observer keys"), and
-// the keys of the observer variants (docs: README "Observer variants").
+// the keys of the observer variants (docs/sessions.md, "Observer variants").
 struct ObserverParams {
   PsychometricShape model = PsychometricShape::kProbit;
   // Share of scan presses that come late and land on the next scan

@@ -8,7 +8,7 @@ an opacity of 0.1 mm^2 at the opacity criterion (attenuation 0.2) was missed
 stays under 5%. This prints how many answers that takes at the least, for any
 choice of questions, under the standard observer of eye-model.md section 6.
 
-The argument (README, "A bound on clearing a healthy eye"):
+The argument (docs/evaluation.md, "A bound on clearing a healthy eye"):
 
 - Pack the probed disc (radius R - 0.2 mm: the beams keep two pupil SDs and
   their own radius from the edge) with N disjoint discs of 0.1 mm^2

@@ -28,7 +28,7 @@ struct Score {
   double attenuation_mae = 0.0;
   std::optional<double> attenuation_mae_opaque;  // absent with no truly opaque cell
   double attenuation_coverage90 = 0.0;
-  // catra's additions to session-output.md's table (README, "Scoring"):
+  // catra's additions to session-output.md's table (docs/maps-json.md, "Scoring"):
   // coverage over the truly opaque cells, and the miss count of issue 11:
   // true opacities are 4-connected sets of truly opaque scored cells of at
   // least `min_opacity_cells`; one is missed when none of its cells is

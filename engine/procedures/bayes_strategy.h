@@ -45,7 +45,7 @@
 //    beyond the pupil's edge) planned in bayes_model.cpp.
 //  - Inference: assumed density filtering with exact projected quadrature
 //    (planner/gaussian_field.h); `BayesInference::kLinearised` is the
-//    extended-Kalman alternative it was compared with (README).
+//    extended-Kalman alternative it was compared with (docs/evaluation.md).
 //
 // The planner scores every question it could ask now: a single-pixel scan and
 // a brightness match (two levels: the predictive median and the opacity

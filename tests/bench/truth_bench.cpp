@@ -57,7 +57,7 @@ BENCHMARK(BM_PaperSessionPhone)->Unit(benchmark::kMillisecond);
 
 // Sessions per second on one core: strategy `paper` on the phone over a
 // cohort of the speed-accuracy study's kind (truth maps and scoring included),
-// the figure the README states.
+// the figure docs/evaluation.md states.
 void BM_StudySessionsPaperPhone(benchmark::State& state) {
   auto spec = parse_study_toml(R"(
 name = "bench"
