@@ -59,9 +59,9 @@ def update_page(page, sections):
     page.write_text(text)
 
 
-def _output(args):
+def _output(args, cwd=None):
     try:
-        r = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
+        r = subprocess.run(args, capture_output=True, text=True, cwd=cwd)
     except OSError:
         return None
     return r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else None
@@ -69,7 +69,7 @@ def _output(args):
 
 def commit():
     """The tree's `git describe --always --dirty`."""
-    return _output(["git", "describe", "--always", "--dirty"]) or "unknown (not a git checkout)"
+    return _output(["git", "describe", "--always", "--dirty"], cwd=ROOT) or "unknown (not a git checkout)"
 
 
 def machine():
