@@ -160,7 +160,9 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   std::cout << o.str();
 }
 
-int run_screen(const ScreenArgs& a) {
+// The options whose checks need no prototype, eye or log, checked before the
+// session folder is made (nothing is written for bad input). kExitOk: go on.
+int check_options(const ScreenArgs& a) {
   if (a.observer != "simulated" && a.observer != "simulated-through-display" && a.observer != "human" &&
       a.observer != "camera") {
     return bad_input("--observer: must be simulated, simulated-through-display, human or camera (got \"" + a.observer + "\")");
@@ -169,161 +171,200 @@ int run_screen(const ScreenArgs& a) {
     return bad_input("--display: must be none, offscreen or window (got \"" + a.display + "\")");
   }
   if (!(a.slice_ms > 0.0)) return bad_input("--slice-ms: must be > 0");
-  // Checked before the session folder is made (nothing is written for bad input).
   if (a.observer == "camera" && !a.display.empty() && a.display != "none") {
     return bad_input("--observer camera: answers from what the direct display reports (got --display " + a.display + ")");
   }
-  std::string observer_kind = a.observer;
+  return kExitOk;
+}
+
+// A session opened for running: from its log (--resume) or new. The members'
+// order is their destruction's, reversed: the lock goes before the log closes.
+struct OpenSession {
+  std::string observer_kind;
   std::string dir;
   Prototype proto;
   Eye eye;
   SessionOptions options;
   std::unique_ptr<SessionLog> log;
-  std::vector<LoggedTrial> logged;
+  std::vector<LoggedTrial> logged;  // the answers of a resumed session, to replay
   // One writer per session folder, taken before anything in it is read or
   // written and held until the process ends (issue 12).
   FolderLock lock;
+};
 
-  if (!a.resume.empty()) {
-    // Everything comes from the log: the options, the prototype, the eye.
-    dir = a.resume;
-    if (!std::filesystem::is_directory(dir)) return bad_input("--resume " + dir + ": no session log here (no such folder)");
-    auto locked = FolderLock::acquire(dir, "session");
-    if (!locked.ok()) return bad_input("--resume " + locked.error().message);
-    lock = std::move(locked).value();
-    // What a writer killed while writing maps.json or an image left behind.
-    remove_partial_files(dir);
-    remove_partial_files(dir + "/images");
-    auto opened = SessionLog::open(dir + "/session.sqlite");
-    if (!opened.ok()) return bad_input("--resume: " + opened.error().message);
-    log = std::move(opened.value());
-    const SessionRecord& r = log->record();
-    auto o = options_from_json(nlohmann::json::parse(r.options_json, nullptr, false));
-    if (!o.ok()) return bad_input(o.error().message);
-    options = o.value();
-    auto p = parse_prototype_toml(r.prototype_toml, dir + "/session.sqlite (prototype)");
-    if (!p.ok()) return bad_input(p.error().message);
-    proto = p.value();
-    auto e = parse_eye_toml(r.eye_toml, r.eye_label, r.eye_base_dir);
-    if (!e.ok()) return bad_input(e.error().message);
-    eye = e.value();
-    auto t = log->trials();
-    if (!t.ok()) return bad_input(t.error().message);
-    logged = t.value();
-    observer_kind = r.observer;
+// --resume DIR: everything comes from the log (the options, the prototype,
+// the eye, the observer), read under the folder's lock after clearing what a
+// killed writer left. kExitOk: go on.
+int resume_session(const ScreenArgs& a, OpenSession& s) {
+  s.dir = a.resume;
+  if (!std::filesystem::is_directory(s.dir)) return bad_input("--resume " + s.dir + ": no session log here (no such folder)");
+  auto locked = FolderLock::acquire(s.dir, "session");
+  if (!locked.ok()) return bad_input("--resume " + locked.error().message);
+  s.lock = std::move(locked).value();
+  // What a writer killed while writing maps.json or an image left behind.
+  remove_partial_files(s.dir);
+  remove_partial_files(s.dir + "/images");
+  auto opened = SessionLog::open(s.dir + "/session.sqlite");
+  if (!opened.ok()) return bad_input("--resume: " + opened.error().message);
+  s.log = std::move(opened.value());
+  const SessionRecord& r = s.log->record();
+  auto o = options_from_json(nlohmann::json::parse(r.options_json, nullptr, false));
+  if (!o.ok()) return bad_input(o.error().message);
+  s.options = o.value();
+  auto p = parse_prototype_toml(r.prototype_toml, s.dir + "/session.sqlite (prototype)");
+  if (!p.ok()) return bad_input(p.error().message);
+  s.proto = p.value();
+  auto e = parse_eye_toml(r.eye_toml, r.eye_label, r.eye_base_dir);
+  if (!e.ok()) return bad_input(e.error().message);
+  s.eye = e.value();
+  auto t = s.log->trials();
+  if (!t.ok()) return bad_input(t.error().message);
+  s.logged = t.value();
+  s.observer_kind = r.observer;
+  return kExitOk;
+}
+
+// A new session's options from the command line, checked against its
+// prototype; an Error (bad input) names the option.
+Result<SessionOptions> new_session_options(const ScreenArgs& a, const Prototype& proto) {
+  SessionOptions options;
+  options.strategy = a.strategy;
+  options.seed = a.seed;
+  if (!a.maps.empty()) {
+    auto maps = parse_map_kinds(a.maps);
+    if (!maps.ok()) return Error{"--maps: " + maps.error().message};
+    options.maps = maps.value();
   } else {
-    if (a.observer == "human" && !a.eye.empty()) {
-      return bad_input("--eye: a person's session has no eye file (it describes a simulated person)");
-    }
-    auto p = load_prototype(a.prototype);
-    if (!p.ok()) return bad_input(p.error().message);
-    proto = p.value();
-    if (a.eye.empty()) {
-      eye = default_eye();
-    } else {
-      auto e = load_eye_file(a.eye);
-      if (!e.ok()) return bad_input(e.error().message);
-      eye = e.value();
-    }
-    options.strategy = a.strategy;
-    options.seed = a.seed;
-    if (!a.maps.empty()) {
-      auto maps = parse_map_kinds(a.maps);
-      if (!maps.ok()) return bad_input("--maps: " + maps.error().message);
-      options.maps = maps.value();
-    } else {
-      options.maps = measurable_maps(proto);
-    }
-    options.opacity_criterion = a.criterion;
-    if (a.max_responses > 0) options.max_responses = a.max_responses;
-    options.screen = a.screen;
-    if (a.max_minutes > 0.0) options.max_minutes = a.max_minutes;
-    auto prior = parse_bayes_prior(a.bayes_prior);
-    if (!prior.ok()) return bad_input("--bayes-prior: " + prior.error().message);
-    options.bayes.prior = prior.value();
-    auto inference = parse_bayes_inference(a.bayes_inference);
-    if (!inference.ok()) return bad_input("--bayes-inference: " + inference.error().message);
-    options.bayes.inference = inference.value();
-    if (!a.targets.empty()) {
-      if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return bad_input("--targets: " + s.error().message);
-    }
-    options.scan_points = a.scan_points;
-    options.scan_dwell_s = a.scan_dwell_s;
-    options.bayes.catch_every = a.catch_every;
-    if (Status s = options.validate(proto); !s.ok()) return bad_input(s.error().message);
-    // Refuse an unknown strategy before anything is written.
-    if (auto s = make_strategy(proto, options); !s.ok()) return bad_input(s.error().message);
+    options.maps = measurable_maps(proto);
+  }
+  options.opacity_criterion = a.criterion;
+  if (a.max_responses > 0) options.max_responses = a.max_responses;
+  options.screen = a.screen;
+  if (a.max_minutes > 0.0) options.max_minutes = a.max_minutes;
+  auto prior = parse_bayes_prior(a.bayes_prior);
+  if (!prior.ok()) return Error{"--bayes-prior: " + prior.error().message};
+  options.bayes.prior = prior.value();
+  auto inference = parse_bayes_inference(a.bayes_inference);
+  if (!inference.ok()) return Error{"--bayes-inference: " + inference.error().message};
+  options.bayes.inference = inference.value();
+  if (!a.targets.empty()) {
+    if (Status s = parse_targets(a.targets, options.bayes); !s.ok()) return Error{"--targets: " + s.error().message};
+  }
+  options.scan_points = a.scan_points;
+  options.scan_dwell_s = a.scan_dwell_s;
+  options.bayes.catch_every = a.catch_every;
+  CATRA_TRY(options.validate(proto));
+  return options;
+}
 
-    if (a.observer == "human") eye.name = "person";
-    dir = a.out.empty() ? "catra-out/" + eye.name + "-" + proto.name + "-" + options.strategy + "-seed" +
-                              std::to_string(options.seed)
+// A new session's folder (--out, or one named after the session), made and
+// locked; with --force, an earlier session in it is removed. kExitOk: go on.
+int make_session_folder(const ScreenArgs& a, OpenSession& s) {
+  s.dir = a.out.empty() ? "catra-out/" + s.eye.name + "-" + s.proto.name + "-" + s.options.strategy + "-seed" +
+                              std::to_string(s.options.seed)
                         : a.out;
-    const std::string log_path = dir + "/session.sqlite";
-    {
-      // The folder first (an empty one is harmless), then its lock, then
-      // whatever it holds.
+  {
+    // The folder first (an empty one is harmless), then its lock, then
+    // whatever it holds.
+    std::error_code ec;
+    std::filesystem::create_directories(s.dir, ec);
+    if (ec) return bad_input("--out " + s.dir + ": cannot create the folder: " + ec.message());
+    auto locked = FolderLock::acquire(s.dir, "session");
+    if (!locked.ok()) return bad_input("--out " + locked.error().message);
+    s.lock = std::move(locked).value();
+  }
+  if (std::filesystem::exists(s.dir + "/session.sqlite")) {
+    if (!a.force) {
+      return bad_input("--out " + s.dir + ": already holds a session; continue it with --resume " + s.dir +
+                       ", or replace it with --force");
+    }
+    for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm", "/maps.json"}) {
+      std::filesystem::remove(s.dir + f);
+    }
+    std::filesystem::remove_all(s.dir + "/images");
+  }
+  return kExitOk;
+}
+
+// A new session's log (session-log.md), holding what a resume needs: the
+// options, the prototype and the eye as text, the observer, the subject.
+// kExitOk: go on.
+int create_session_log(const ScreenArgs& a, OpenSession& s) {
+  SessionRecord r;
+  r.options_json = options_to_json(s.options).dump();
+  r.seed = s.options.seed;
+  r.prototype_name = s.proto.name;
+  r.prototype_toml = prototype_to_toml(s.proto);
+  r.eye_label = s.eye.source_label;
+  r.eye_toml = s.eye.source_text;
+  r.eye_base_dir = a.eye.empty() ? "." : std::filesystem::absolute(a.eye).parent_path().string();
+  // absolute() first: a bare file name has an empty parent, which absolute()
+  // refuses (issue 12: `--eye e1.toml` aborted with a filesystem_error).
+  r.observer = a.observer;
+  r.software_version = kSoftwareVersion;
+  if (!a.subject.empty()) {
+    if (a.keep_subject_id) {
+      r.subject = "id:" + a.subject;
+    } else {
+      auto salt = subject_salt(a.subject_salt);
+      if (!salt.ok()) return bad_input("--subject: " + salt.error().message);
+      r.subject = hashed_subject(salt.value(), a.subject);
+    }
+  }
+  auto created = SessionLog::create(s.dir + "/session.sqlite", r);
+  if (!created.ok()) {
+    // Not the input's fault (the folder was writable a moment ago): a
+    // failure, exit 1. Nothing half-made stays behind to block a retry.
+    std::cerr << "catra screen: " << created.error().message << "\n";
+    for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm"}) {
       std::error_code ec;
-      std::filesystem::create_directories(dir, ec);
-      if (ec) return bad_input("--out " + dir + ": cannot create the folder: " + ec.message());
-      auto locked = FolderLock::acquire(dir, "session");
-      if (!locked.ok()) return bad_input("--out " + locked.error().message);
-      lock = std::move(locked).value();
+      std::filesystem::remove(s.dir + f, ec);
     }
-    if (std::filesystem::exists(log_path)) {
-      if (!a.force) {
-        return bad_input("--out " + dir + ": already holds a session; continue it with --resume " + dir +
-                         ", or replace it with --force");
-      }
-      for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm", "/maps.json"}) {
-        std::filesystem::remove(dir + f);
-      }
-      std::filesystem::remove_all(dir + "/images");
-    }
-    SessionRecord r;
-    r.options_json = options_to_json(options).dump();
-    r.seed = options.seed;
-    r.prototype_name = proto.name;
-    r.prototype_toml = prototype_to_toml(proto);
-    r.eye_label = eye.source_label;
-    r.eye_toml = eye.source_text;
-    r.eye_base_dir = a.eye.empty() ? "." : std::filesystem::absolute(a.eye).parent_path().string();
-    // absolute() first: a bare file name has an empty parent, which absolute()
-    // refuses (issue 12: `--eye e1.toml` aborted with a filesystem_error).
-    r.observer = a.observer;
-    r.software_version = kSoftwareVersion;
-    if (!a.subject.empty()) {
-      if (a.keep_subject_id) {
-        r.subject = "id:" + a.subject;
-      } else {
-        auto salt = subject_salt(a.subject_salt);
-        if (!salt.ok()) return bad_input("--subject: " + salt.error().message);
-        r.subject = hashed_subject(salt.value(), a.subject);
-      }
-    }
-    auto created = SessionLog::create(log_path, r);
-    if (!created.ok()) {
-      // Not the input's fault (the folder was writable a moment ago): a
-      // failure, exit 1. Nothing half-made stays behind to block a retry.
-      std::cerr << "catra screen: " << created.error().message << "\n";
-      for (const char* f : {"/session.sqlite", "/session.sqlite-wal", "/session.sqlite-shm"}) {
-        std::error_code ec;
-        std::filesystem::remove(dir + f, ec);
-      }
-      return kExitFailure;
-    }
-    log = std::move(created.value());
+    return kExitFailure;
   }
+  s.log = std::move(created.value());
+  return kExitOk;
+}
 
-  auto strategy = make_strategy(proto, options);
-  if (!strategy.ok()) return bad_input(strategy.error().message);
-
-  // The display: what a person's or a through-display session needs unless
-  // told otherwise (a resumed session keeps its observer; its display may be
-  // chosen again).
-  std::string display_kind = a.display;
-  if (display_kind.empty()) {
-    display_kind = observer_kind == "human" ? "window" : observer_kind == "simulated-through-display" ? "offscreen" : "none";
+// A new session: the prototype, the eye and the options, all checked before
+// anything is written; then its folder and its log. kExitOk: go on.
+int start_session(const ScreenArgs& a, OpenSession& s) {
+  s.observer_kind = a.observer;
+  if (a.observer == "human" && !a.eye.empty()) {
+    return bad_input("--eye: a person's session has no eye file (it describes a simulated person)");
   }
+  auto p = load_prototype(a.prototype);
+  if (!p.ok()) return bad_input(p.error().message);
+  s.proto = p.value();
+  if (a.eye.empty()) {
+    s.eye = default_eye();
+  } else {
+    auto e = load_eye_file(a.eye);
+    if (!e.ok()) return bad_input(e.error().message);
+    s.eye = e.value();
+  }
+  auto options = new_session_options(a, s.proto);
+  if (!options.ok()) return bad_input(options.error().message);
+  s.options = options.value();
+  // Refuse an unknown strategy before anything is written.
+  if (auto strategy = make_strategy(s.proto, s.options); !strategy.ok()) return bad_input(strategy.error().message);
+
+  if (a.observer == "human") s.eye.name = "person";
+  if (int rc = make_session_folder(a, s); rc != kExitOk) return rc;
+  return create_session_log(a, s);
+}
+
+// The display kind a session uses: --display, else its observer's own (a
+// person's or a through-display session needs one unless told otherwise; a
+// resumed session keeps its observer, its display may be chosen again).
+std::string display_kind_of(const ScreenArgs& a, const std::string& observer_kind) {
+  if (!a.display.empty()) return a.display;
+  return observer_kind == "human" ? "window" : observer_kind == "simulated-through-display" ? "offscreen" : "none";
+}
+
+// The pairings of observer, display and --json that cannot work, refused as
+// bad input. kExitOk: go on.
+int check_observer_and_display(const ScreenArgs& a, const std::string& observer_kind, const std::string& display_kind) {
   if (observer_kind == "human" && a.json) {
     return bad_input("--json: not with --observer human (the person's instructions and answers use the terminal)");
   }
@@ -337,49 +378,62 @@ int run_screen(const ScreenArgs& a) {
   if (observer_kind == "camera" && display_kind != "none") {
     return bad_input("--observer camera: answers from what the direct display reports (got --display " + display_kind + ")");
   }
-  if (observer_kind == "human") eye.name = "person";
-  LayoutOptions layout_options;
-  layout_options.slice_s = a.slice_ms / 1000.0;
-  StimulusLayout layout(proto, layout_options);
+  return kExitOk;
+}
+
+// The display the stimuli go to, and the concrete one where an observer
+// needs it (the through-display observer reads the offscreen captures; a
+// person answers at the window).
+struct SessionDisplay {
   std::unique_ptr<Display> display;
   OffscreenDisplay* offscreen = nullptr;
   WindowDisplay* window = nullptr;
+};
+
+// Opens the display of `display_kind` (none: direct, no frames drawn); an
+// Error (bad input) when its presenter cannot start.
+Result<SessionDisplay> open_display(const ScreenArgs& a, const Prototype& proto, const std::string& observer_kind,
+                                    const std::string& display_kind) {
+  LayoutOptions layout_options;
+  layout_options.slice_s = a.slice_ms / 1000.0;
+  StimulusLayout layout(proto, layout_options);
+  SessionDisplay d;
   if (display_kind == "none") {
-    display = std::make_unique<DirectDisplay>(proto, layout_options);
+    d.display = std::make_unique<DirectDisplay>(proto, layout_options);
   } else if (display_kind == "offscreen") {
     auto presenter = OffscreenPresenter::create(proto);
-    if (!presenter.ok()) return bad_input("--display offscreen: " + presenter.error().message);
-    auto d = std::make_unique<OffscreenDisplay>(layout, std::move(presenter).value());
-    offscreen = d.get();
-    display = std::move(d);
+    if (!presenter.ok()) return Error{"--display offscreen: " + presenter.error().message};
+    auto offscreen = std::make_unique<OffscreenDisplay>(layout, std::move(presenter).value());
+    d.offscreen = offscreen.get();
+    d.display = std::move(offscreen);
   } else {
     WindowOptions wo;
     wo.far_monitor = a.far_monitor;
     wo.near_monitor = a.near_monitor;
     wo.windowed = a.windowed;
     auto presenter = WindowPresenter::open(proto, wo);
-    if (!presenter.ok()) return bad_input("--display window: " + presenter.error().message);
-    auto d = std::make_unique<WindowDisplay>(layout, std::move(presenter).value(), observer_kind == "human");
-    window = d.get();
-    display = std::move(d);
+    if (!presenter.ok()) return Error{"--display window: " + presenter.error().message};
+    auto window = std::make_unique<WindowDisplay>(layout, std::move(presenter).value(), observer_kind == "human");
+    d.window = window.get();
+    d.display = std::move(window);
   }
-  StandardObserver simulated(eye, proto, options.seed);
-  std::unique_ptr<Observer> wrapper;
-  Observer* observer = &simulated;
-  if (observer_kind == "simulated-through-display") {
-    wrapper = std::make_unique<ThroughDisplayObserver>(simulated, *offscreen);
-    observer = wrapper.get();
-  } else if (observer_kind == "human") {
-    wrapper = std::make_unique<HumanObserver>(*window, std::cout);
-    observer = wrapper.get();
-  } else if (observer_kind == "camera") {
-    wrapper = std::make_unique<CameraObserver>(eye, proto, options.seed);
-    observer = wrapper.get();
-  }
-  SessionRunner runner(*strategy.value(), *display, *observer, log.get(), options);
-  if (Status s = runner.replay(logged); !s.ok()) return bad_input("--resume: " + s.error().message);
+  return d;
+}
 
-  // Progress on a terminal only: quiet when piped or in CI.
+// The observer that answers in place of the simulated person, or none (the
+// simulated person answers directly): the same person through the captured
+// frames, a person at the window, or the camera behind the eye's lens.
+std::unique_ptr<Observer> observer_in_place_of(const OpenSession& s, StandardObserver& simulated,
+                                               const SessionDisplay& d) {
+  if (s.observer_kind == "simulated-through-display") return std::make_unique<ThroughDisplayObserver>(simulated, *d.offscreen);
+  if (s.observer_kind == "human") return std::make_unique<HumanObserver>(*d.window, std::cout);
+  if (s.observer_kind == "camera") return std::make_unique<CameraObserver>(s.eye, s.proto, s.options.seed);
+  return nullptr;
+}
+
+// Runs the session to its end, with progress on a terminal only (quiet when
+// piped or in CI, and never over a person's instructions).
+Result<SessionResult> run_to_end(SessionRunner& runner, const ScreenArgs& a, const std::string& observer_kind) {
   const bool show_progress = !a.quiet && observer_kind != "human" && ::isatty(STDERR_FILENO);
   auto progress = [&](const SessionProgress& p) {
     if (show_progress && p.responses % 25 == 0) {
@@ -388,36 +442,64 @@ int run_screen(const ScreenArgs& a) {
   };
   auto result = runner.run(progress, a.pace_ms);
   if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+  return result;
+}
+
+// DIR/maps.json and DIR/images/ (session-log.md, "The session folder"), each
+// file whole or not at all; `images` lists the images written.
+Status write_session_outputs(const MapSet& maps, const std::string& dir, std::vector<std::string>& images) {
+  CATRA_TRY(write_maps_file(maps, dir + "/maps.json"));
+  std::error_code ec;
+  std::filesystem::create_directories(dir + "/images", ec);
+  return write_map_images(maps, dir + "/images", &images);
+}
+
+// One session: check the options, open the session (resumed from its log or
+// new), open its display and observer, replay what the log holds, run it to
+// its end, write the maps and images, and print the summary.
+int run_screen(const ScreenArgs& a) {
+  if (int rc = check_options(a); rc != kExitOk) return rc;
+  OpenSession s;
+  if (int rc = a.resume.empty() ? start_session(a, s) : resume_session(a, s); rc != kExitOk) return rc;
+
+  auto strategy = make_strategy(s.proto, s.options);
+  if (!strategy.ok()) return bad_input(strategy.error().message);
+  const std::string display_kind = display_kind_of(a, s.observer_kind);
+  if (int rc = check_observer_and_display(a, s.observer_kind, display_kind); rc != kExitOk) return rc;
+  if (s.observer_kind == "human") s.eye.name = "person";
+  auto display = open_display(a, s.proto, s.observer_kind, display_kind);
+  if (!display.ok()) return bad_input(display.error().message);
+  StandardObserver simulated(s.eye, s.proto, s.options.seed);
+  const std::unique_ptr<Observer> in_place = observer_in_place_of(s, simulated, display.value());
+  Observer& observer = in_place ? *in_place : simulated;
+  SessionRunner runner(*strategy.value(), *display.value().display, observer, s.log.get(), s.options);
+  if (Status st = runner.replay(s.logged); !st.ok()) return bad_input("--resume: " + st.error().message);
+
+  auto result = run_to_end(runner, a, s.observer_kind);
   if (!result.ok()) {
     std::cerr << "catra screen: " << result.error().message << "\n";
     return kExitFailure;
   }
   MapSet maps = result.value().maps;
-  maps.eye = eye.name;
-  maps.subject = log->record().subject;
-  if (Status s = write_maps_file(maps, dir + "/maps.json"); !s.ok()) {
-    std::cerr << "catra screen: " << s.error().message << "\n";
-    return kExitFailure;
-  }
+  maps.eye = s.eye.name;
+  maps.subject = s.log->record().subject;
   std::vector<std::string> images;
-  std::error_code ec;
-  std::filesystem::create_directories(dir + "/images", ec);
-  if (Status s = write_map_images(maps, dir + "/images", &images); !s.ok()) {
-    std::cerr << "catra screen: " << s.error().message << "\n";
+  if (Status st = write_session_outputs(maps, s.dir, images); !st.ok()) {
+    std::cerr << "catra screen: " << st.error().message << "\n";
     return kExitFailure;
   }
   if (a.json) {
-    print_summary_json(maps, dir, images, result.value().stop_reason, result.value().replayed);
+    print_summary_json(maps, s.dir, images, result.value().stop_reason, result.value().replayed);
   } else if (!a.quiet) {
     if (result.value().replayed > 0) {
       std::cout << "resumed after " << result.value().replayed << " logged responses\n";
     }
-    print_summary(maps, dir, images, result.value().stop_reason, observer_kind == "human");
+    print_summary(maps, s.dir, images, result.value().stop_reason, s.observer_kind == "human");
     if (result.value().stop_reason == "quit") {
-      std::cout << "the session is open: continue it with\n  catra screen --resume " << dir << "\n";
+      std::cout << "the session is open: continue it with\n  catra screen --resume " << s.dir << "\n";
     }
   }
-  if (auto* through = dynamic_cast<ThroughDisplayObserver*>(wrapper.get()); through && through->mismatches() > 0) {
+  if (auto* through = dynamic_cast<ThroughDisplayObserver*>(in_place.get()); through && through->mismatches() > 0) {
     std::cerr << "catra screen: the captured frames showed something other than the display reported in "
               << through->mismatches() << " trials\n";
     return kExitFailure;
