@@ -1,5 +1,8 @@
 #include "tests/test_support.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +47,48 @@ std::string temp_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   made_dirs().push_back(dir);
+  return dir.string();
+}
+
+std::string shared_fixture(const std::string& name, const std::string& spec,
+                           const std::function<bool(const std::string& dir)>& make) {
+  namespace fs = std::filesystem;
+  struct stat binary {};
+  if (::stat(CATRA_BINARY, &binary) != 0) {
+    ADD_FAILURE() << CATRA_BINARY << " is missing";
+    return "";
+  }
+  // What the fixture depends on: the binary that made it and what it holds.
+  const std::string identity = std::to_string(binary.st_size) + ":" + std::to_string(binary.st_mtim.tv_sec) + "." +
+                               std::to_string(binary.st_mtim.tv_nsec) + "\n" + spec;
+  const fs::path root = fs::path(CATRA_FIXTURE_ROOT) / name;
+  fs::create_directories(root);
+  // flock on a file beside the fixture: held while it is checked or made, and
+  // dropped by the kernel however this process ends.
+  const int lock = ::open((root / ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock < 0 || ::flock(lock, LOCK_EX) != 0) {
+    ADD_FAILURE() << "cannot lock " << (root / ".lock");
+    if (lock >= 0) ::close(lock);
+    return "";
+  }
+  const fs::path dir = root / "made";
+  const fs::path stamp = root / "identity";
+  if (!(fs::exists(dir) && fs::exists(stamp) && read_text(stamp.string()) == identity)) {
+    std::error_code ignored;
+    fs::remove(stamp, ignored);
+    fs::remove_all(dir, ignored);
+    fs::create_directories(dir);
+    if (!make(dir.string())) {
+      fs::remove_all(dir, ignored);
+      ::close(lock);
+      ADD_FAILURE() << "making the shared fixture " << name << " failed";
+      return "";
+    }
+    // The stamp last: a process killed while making leaves no stamp, and the
+    // next one makes the fixture again.
+    write_text(stamp.string(), identity);
+  }
+  ::close(lock);
   return dir.string();
 }
 

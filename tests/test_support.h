@@ -2,6 +2,7 @@
 // the example eyes under tests/golden/eyes.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,22 @@ namespace catra::test {
 // A fresh, empty folder under the system temp dir, named after the test;
 // removed when every test of the process has passed.
 std::string temp_dir(const std::string& name);
+// A folder of inputs that every test process of a suite shares, made once
+// per catra binary and `spec` and returned read-only to the rest.
+//
+// ctest runs each test in a process of its own (gtest_discover_tests), so a
+// suite's SetUpTestSuite runs again for every one of its tests: the study and
+// export suites spent most of their time making the same sessions over and
+// over. Here the first process that needs the fixture calls `make(dir)`
+// (which fills `dir` and returns whether it succeeded) under a lock while the
+// others wait, and a later process finds it made. It lives under the build
+// folder (test-fixtures/NAME) and is made anew when the catra binary (its
+// size and modification time) or `spec` (the text that says what the
+// fixture holds: a study file, the sessions' options) changes. A failed
+// `make` leaves nothing behind, so the next process tries again. Tests must
+// not change what is in it: copy what a test changes into its temp_dir.
+std::string shared_fixture(const std::string& name, const std::string& spec,
+                           const std::function<bool(const std::string& dir)>& make);
 // Path of an example eye file, e.g. eye_path("e2-nuclear").
 std::string eye_path(const std::string& name);
 // Writes text to a file (creating folders); returns the path.

@@ -10,6 +10,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -74,28 +77,43 @@ std::string all_text(const std::string& dir) {
   return s;
 }
 
+// The two sessions every test exports are a shared fixture (test_support.h):
+// made once by the first test process, then copied into each process's own
+// folder, so that a test may change, lock or chmod its copy.
 class Export : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new std::string(test::temp_dir("export"));
-    const std::string salt = test::write_text(*dir_ + "/salt", "the-site-salt-of-enough-length\n");
-    salt_ = new std::string(salt);
     // A folder name that identifies the person, an eye given by path, one
     // subject kept as given and one hashed.
-    run("alice-smith-2026", "--strategy bayes --prototype phone --subject P-017 --keep-subject-id");
-    run("bob-jones", "--strategy quest --prototype dual_lcd --max-responses 150 --subject P-018 --subject-salt " +
-                         test::shell_quote(salt));
-  }
-  static void run(const std::string& name, const std::string& extra) {
-    auto r = test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) + " --seed 5 --out " +
-                             test::shell_quote(*dir_ + "/" + name) + " " + extra);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::vector<std::pair<std::string, std::string>> sessions = {
+        {"alice-smith-2026", "--strategy bayes --prototype phone --subject P-017 --keep-subject-id"},
+        {"bob-jones", "--strategy quest --prototype dual_lcd --max-responses 150 --subject P-018 --subject-salt SALT"}};
+    std::string spec;
+    for (const auto& [name, extra] : sessions) spec += name + ": " + extra + "\n";
+    fixture_ = new std::string(test::shared_fixture("export-sessions", spec, [&sessions](const std::string& d) {
+      const std::string salt = test::write_text(d + "/salt", "the-site-salt-of-enough-length\n");
+      for (const auto& [name, extra] : sessions) {
+        std::string options = extra;
+        if (const auto at = options.find("SALT"); at != std::string::npos) options.replace(at, 4, test::shell_quote(salt));
+        auto r = test::run_catra("screen --quiet --eye " + test::shell_quote(test::eye_path("e2-nuclear")) +
+                                 " --seed 5 --out " + test::shell_quote(d + "/" + name) + " " + options);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        if (r.exit_code != 0) return false;
+      }
+      return true;
+    }));
+    ASSERT_FALSE(fixture_->empty());
+    fs::copy(*fixture_, *dir_, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    salt_ = new std::string(*dir_ + "/salt");
   }
   static std::string session(const std::string& name) { return test::shell_quote(*dir_ + "/" + name); }
   static std::string* dir_;
+  static std::string* fixture_;
   static std::string* salt_;
 };
 std::string* Export::dir_ = nullptr;
+std::string* Export::fixture_ = nullptr;
 std::string* Export::salt_ = nullptr;
 
 TEST_F(Export, TablesHoldEveryAnswerAndCellAndNothingIdentifying) {
@@ -155,7 +173,7 @@ TEST_F(Export, TablesHoldEveryAnswerAndCellAndNothingIdentifying) {
   // Nothing identifying: no folder name, no path, no identifier as given.
   const std::string everything = all_text(out);
   for (const std::string& needle : {std::string("alice"), std::string("bob-jones"), std::string("P-017"),
-                                    std::string("P-018"), *dir_, test::eye_path("e2-nuclear"),
+                                    std::string("P-018"), *dir_, *fixture_, test::eye_path("e2-nuclear"),
                                     fs::path(test::eye_path("e2-nuclear")).parent_path().string()}) {
     EXPECT_EQ(everything.find(needle), std::string::npos) << needle;
   }

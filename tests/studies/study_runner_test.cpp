@@ -53,32 +53,42 @@ std::map<std::string, std::string> text_outputs(const std::string& dir) {
   return out;
 }
 
+// The tiny study run once with one thread (t1) is every test's reference. It
+// is a shared fixture (test_support.h): made by the first test process that
+// needs it and read by the rest, not made again by each. Each test writes
+// into its own dir_.
 class Study : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = test::temp_dir("study");
-    file_ = test::write_text(dir_ + "/tiny.toml", kTinyStudy);
-    auto r = test::run_catra("study run " + file_ + " --out " + dir_ + "/t1 --threads 1 --quiet");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string fixture = test::shared_fixture("study-tiny", kTinyStudy, [](const std::string& d) {
+      test::write_text(d + "/tiny.toml", kTinyStudy);
+      auto r = test::run_catra("study run " + d + "/tiny.toml --out " + d + "/t1 --threads 1 --quiet");
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+      return r.exit_code == 0;
+    });
+    ASSERT_FALSE(fixture.empty());
+    file_ = fixture + "/tiny.toml";
+    t1_ = fixture + "/t1";
   }
-  static std::string dir_, file_;
+  static std::string dir_, file_, t1_;
 };
-std::string Study::dir_, Study::file_;
+std::string Study::dir_, Study::file_, Study::t1_;
 
 TEST_F(Study, WritesEveryAnalysis) {
   for (const char* f : {"sessions.csv", "summary.json", "speed_accuracy.csv", "repeatability.csv", "screening.csv",
                         "paper_replication.csv", "speed_accuracy_dice_vs_responses.png",
                         "speed_accuracy_dice_vs_responses.svg", "screening_roc.png", "study.toml"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir_ + "/t1/" + f)) << f;
+    EXPECT_TRUE(std::filesystem::exists(t1_ + "/" + f)) << f;
   }
   // 4 members x 2 prototypes x 2 strategies x 2 repetitions sessions, each an eye file away from a rerun.
-  const auto summary = nlohmann::json::parse(test::read_text(dir_ + "/t1/summary.json"));
+  const auto summary = nlohmann::json::parse(test::read_text(t1_ + "/summary.json"));
   EXPECT_EQ(summary["sessions"], 32);
   int eyes = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/t1/cohort")) eyes += e.path().extension() == ".toml";
+  for (const auto& e : std::filesystem::directory_iterator(t1_ + "/cohort")) eyes += e.path().extension() == ".toml";
   EXPECT_EQ(eyes, 4);
   // sessions.csv: a header and one row per session and checkpoint (3 + 2 budgets + final).
-  std::ifstream csv(dir_ + "/t1/sessions.csv");
+  std::ifstream csv(t1_ + "/sessions.csv");
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 1 + 32 * 6);
@@ -87,7 +97,7 @@ TEST_F(Study, WritesEveryAnalysis) {
 TEST_F(Study, ByteIdenticalWhateverTheThreadCount) {
   auto r = test::run_catra("study run " + file_ + " --out " + dir_ + "/t2 --threads 2 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(dir_ + "/t2"));
+  EXPECT_EQ(text_outputs(t1_), text_outputs(dir_ + "/t2"));
 }
 
 TEST_F(Study, ByteIdenticalUnderMpiWithTwoRanks) {
@@ -96,13 +106,13 @@ TEST_F(Study, ByteIdenticalUnderMpiWithTwoRanks) {
                           std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir_ +
                           "/mpi --threads 1 --quiet > " + dir_ + "/mpi.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_text(dir_ + "/mpi.log");
-  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(dir_ + "/mpi"));
+  EXPECT_EQ(text_outputs(t1_), text_outputs(dir_ + "/mpi"));
 }
 
 TEST_F(Study, AStoppedStudyPicksUpWhereItStopped) {
   // The state a stop leaves: some job records written, the rest not, no analyses.
   const std::string part = dir_ + "/partial";
-  std::filesystem::copy(dir_ + "/t1", part, std::filesystem::copy_options::recursive);
+  std::filesystem::copy(t1_, part, std::filesystem::copy_options::recursive);
   int removed = 0;
   for (const auto& e : std::filesystem::directory_iterator(part + "/jobs")) {
     if ((removed++) % 2 == 0) std::filesystem::remove(e.path());
@@ -111,7 +121,7 @@ TEST_F(Study, AStoppedStudyPicksUpWhereItStopped) {
   auto r = test::run_catra("study run " + file_ + " --out " + part + " --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("16 from an earlier run"), std::string::npos) << r.out;
-  EXPECT_EQ(text_outputs(dir_ + "/t1"), text_outputs(part));
+  EXPECT_EQ(text_outputs(t1_), text_outputs(part));
 }
 
 // `sh -c COMMAND` in a process group of its own, in the background.
@@ -209,7 +219,7 @@ void expect_kill_loses_nothing(const std::string& dir, const std::string& file, 
 
 TEST_F(Study, AKilledStudyLosesNoFinishedSession) {
   const std::string dir = dir_ + "/killed-threads";
-  expect_kill_loses_nothing(dir, file_, dir_ + "/t1",
+  expect_kill_loses_nothing(dir, file_, t1_,
                             std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir + " --threads 2 --quiet",
                             "all");
 }
@@ -218,7 +228,7 @@ TEST_F(Study, AKilledMpiStudyLosesNoFinishedSession) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
   for (const char* what : {"all", "rank 1"}) {
     const std::string dir = dir_ + "/killed-mpi-" + std::string(what == std::string("all") ? "all" : "rank1");
-    expect_kill_loses_nothing(dir, file_, dir_ + "/t1",
+    expect_kill_loses_nothing(dir, file_, t1_,
                               "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " +
                                   std::string(CATRA_BINARY) + " study run " + file_ + " --out " + dir +
                                   " --threads 1 --quiet >/dev/null 2>&1",
@@ -241,8 +251,11 @@ TEST_F(Study, ASecondRunOfTheSameFolderIsRefused) {
 }
 
 TEST_F(Study, RefusesAnotherStudyInTheSameFolder) {
+  // A copy of t1, so that the shared fixture is never a study's --out.
+  const std::string t1 = dir_ + "/t1";
+  std::filesystem::copy(t1_, t1, std::filesystem::copy_options::recursive);
   const std::string other = test::write_text(dir_ + "/other.toml", std::string(kTinyStudy) + "\n# changed\n");
-  auto r = test::run_catra("study run " + other + " --out " + dir_ + "/t1 --quiet");
+  auto r = test::run_catra("study run " + other + " --out " + t1 + " --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("different study"), std::string::npos) << r.err;
 }
@@ -256,7 +269,10 @@ TEST_F(Study, RepeatabilityOfRealSessionFolders) {
     for (int seed : {1, 2, 3}) {
       if (seed == 3 && std::string(eye) == "e2-nuclear") continue;
       const std::string out = dir_ + "/real/" + eye + "-" + std::to_string(seed);
-      auto s = test::run_catra("screen --quiet --eye " + test::eye_path(eye) + " --seed " + std::to_string(seed) + " --out " + out);
+      // 80 answers, not a whole session (a fifth of the time): what is
+      // checked is how sessions are grouped into subjects, not the values.
+      auto s = test::run_catra("screen --quiet --eye " + test::eye_path(eye) + " --seed " + std::to_string(seed) +
+                               " --max-responses 80 --out " + out);
       ASSERT_EQ(s.exit_code, 0) << s.err;
       dirs += " " + out;
     }
