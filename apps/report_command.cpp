@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include "apps/commands.h"
 #include "engine/core/atomic_file.h"
@@ -42,6 +43,18 @@ std::string default_scene() {
   const fs::path source = fs::path(CATRA_SOURCE_SCENES_DIR) / "night-driving.exr";
   if (!std::string(CATRA_SOURCE_SCENES_DIR).empty() && fs::is_regular_file(source, ec)) return source.string();
   return "";
+}
+
+// Makes the folders `path` lies in, as the other commands make the folders of
+// their outputs (catra screen --out, catra export --out): `--out NEW/x.html`
+// needs no mkdir first. `option` names the path in the message.
+Status make_parent_folders(const std::string& option, const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) return {};
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) return Error{option + " " + path + ": cannot make its parent folder: " + ec.message()};
+  return {};
 }
 
 int run_report(const ReportArgs& a) {
@@ -98,6 +111,17 @@ int run_report(const ReportArgs& a) {
     return kExitFailure;
   }
   for (const std::string& n : page->notes) notes.push_back(n);
+  // The outputs' folders only now that the page is made: bad input (found
+  // while making it, too) leaves no folder behind; a folder that cannot be
+  // made is a failure to write, as in catra export.
+  for (const auto& [option, path] : {std::pair<std::string, std::string>{"--out", html_path},
+                                     {"--pdf", pdf_path}, {"--screenshot", a.screenshot}}) {
+    if (path.empty()) continue;
+    if (Status s = make_parent_folders(option, path); !s.ok()) {
+      std::cerr << "catra report: " << s.error().message << "\n";
+      return kExitFailure;
+    }
+  }
   if (Status s = write_file_atomically(html_path, page->html); !s.ok()) {
     std::cerr << "catra report: " << s.error().message << "\n";
     return kExitFailure;

@@ -3,7 +3,8 @@
 // (every picture inline, nothing fetched, no script), prints to a PDF whose
 // pages pdftoppm renders, and the quick-start session's page looks as the
 // README shows it (a headless-Chromium screenshot against
-// docs/images/report-quickstart.png). Bad input exits 2 writing nothing.
+// docs/images/report-quickstart.png). It makes the folders of its outputs;
+// bad input exits 2 writing nothing, not even those.
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
@@ -107,6 +108,21 @@ TEST(ReportCli, TheQuickStartPageLooksAsTheReadmeShowsIt) {
   fs::remove_all(dir);
 }
 
+// The outputs' folders are made as catra screen and catra export make theirs
+// (issue: "small things a newcomer meets"): a new nested folder for --out and
+// another for --pdf.
+TEST(ReportCli, MakesTheFoldersOfItsOutputs) {
+  const std::string dir = test::temp_dir("cli-report-folders");
+  const std::string now = session(dir, "now", 5);
+  const std::string html = dir + "/new/folder/x.html";
+  const std::string pdf = dir + "/other/new folder/x.pdf";
+  auto r = run_catra("report " + q(now) + " --no-view --out " + q(html) + " --pdf " + q(pdf) + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(test::read_text(html), ">The session<"));
+  EXPECT_EQ(test::read_text(pdf).substr(0, 5), "%PDF-");
+  fs::remove_all(dir);
+}
+
 TEST(ReportCli, BadInputExitsTwoAndWritesNothing) {
   const std::string dir = test::temp_dir("cli-report-bad");
   const auto refused = [&](const std::string& args, const std::string& why) {
@@ -122,6 +138,10 @@ TEST(ReportCli, BadInputExitsTwoAndWritesNothing) {
                      q(dir + "/truth-phone.json") + " --quiet");
   ASSERT_EQ(t.exit_code, 0);
   refused(q(now) + " --truth " + q(dir + "/truth-phone.json") + " --no-pdf", "catra truth --prototype dual_lcd");
+  // Refused while the page is made: the folder of --out is not made either.
+  refused(q(now) + " --truth " + q(dir + "/truth-phone.json") + " --no-pdf --out " + q(dir + "/new/r.html"),
+          "catra truth --prototype dual_lcd");
+  EXPECT_FALSE(fs::exists(dir + "/new"));
   refused(q(now) + " --truth " + q(dir + "/missing.json"), "--truth");
   refused(q(now) + " --previous " + q(dir + "/empty"), "--previous");
   refused(q(now) + " --pdf x.pdf --no-pdf", "--pdf and --no-pdf");
