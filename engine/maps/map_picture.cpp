@@ -45,9 +45,11 @@ const float kInk[3] = {0.1f, 0.1f, 0.1f};
 // only a fully dark (or clear, for p_opaque) region reaches.
 const float kPupilColour[3] = {1.0f, 1.0f, 1.0f};
 
-std::string format_number(double v) {
+// `v` to `significant_digits` significant digits, trailing zeros dropped
+// (printf's %g: its precision counts significant digits).
+std::string format_number(double v, int significant_digits = 6) {
   char s[32];
-  std::snprintf(s, sizeof s, "%g", v);
+  std::snprintf(s, sizeof s, "%.*g", significant_digits, v);
   return s;
 }
 
@@ -97,6 +99,10 @@ double tick_step_mm(double span_mm) {
 }
 
 }  // namespace
+
+std::string axes_note(double pitch_mm) {
+  return "lens x, y (mm), +y up; pitch " + format_number(pitch_mm, 3) + " mm";
+}
 
 Result<Lattice> lattice_of(const std::vector<CellMaps>& cells) {
   Lattice lat;
@@ -192,7 +198,7 @@ Result<OIIO::ImageBuf> draw_map_picture(const OIIO::ImageBuf& values, const Latt
 
   // ASCII only: OIIO 2.4's render_text decodes UTF-8 wrongly and draws boxes
   // for anything else (OpenImageIO issue 3933, fixed in 2.5).
-  const std::string note = "lens x, y (mm), +y up; pitch " + format_number(style.pitch_mm) + " mm";
+  const std::string note = axes_note(style.pitch_mm);
   const std::string labels[3] = {format_number(style.hi), format_number(0.5 * (style.lo + style.hi)),
                                  format_number(style.lo)};
   int label_w_px = 0;

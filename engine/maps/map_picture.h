@@ -51,6 +51,11 @@ struct MapPictureStyle {
 // NaN where there is no value. Returns the RGB float picture.
 Result<OIIO::ImageBuf> draw_map_picture(const OIIO::ImageBuf& values, const Lattice& lat, const MapPictureStyle& style);
 
+// The note under a map: its axes and the lattice pitch to three significant
+// digits ("pitch 0.138 mm", not the 0.138062 that %g gives the quick-start
+// phone's pitch: more digits than a reader of the picture can use).
+std::string axes_note(double pitch_mm);
+
 // The tick positions of a millimetre axis from `from_mm` to `to_mm`: every
 // 0.5 mm over a span under 3 mm, 1 mm up to 10 mm, 2 mm beyond.
 std::vector<double> millimetre_ticks(double from_mm, double to_mm);

@@ -237,6 +237,16 @@ TEST(MapPicture, TicksAreWholeMillimetresAndZeroIsOne) {
   EXPECT_EQ(millimetre_ticks(0.2, 0.4), (std::vector<double>{}));
 }
 
+// The note under a map (map_picture.h): the pitch to three significant
+// digits, whole numbers without a decimal point.
+TEST(MapPicture, TheNoteGivesThePitchToThreeSignificantDigits) {
+  EXPECT_EQ(axes_note(0.138062), "lens x, y (mm), +y up; pitch 0.138 mm");  // the quick-start phone's lattice
+  EXPECT_EQ(axes_note(0.5), "lens x, y (mm), +y up; pitch 0.5 mm");
+  EXPECT_EQ(axes_note(0.4412), "lens x, y (mm), +y up; pitch 0.441 mm");
+  EXPECT_EQ(axes_note(1.0), "lens x, y (mm), +y up; pitch 1 mm");
+  EXPECT_EQ(axes_note(12.345), "lens x, y (mm), +y up; pitch 12.3 mm");
+}
+
 MapSet with_responses(MapSet m) {
   m.responses = std::map<std::string, int>{{"total", 10}};
   return m;
