@@ -12,6 +12,9 @@ endif()
 # finding fatal (-fno-sanitize-recover), -O2 so that the suite runs in CI's
 # time (at -O1 the Eigen-heavy planner made the suite 2.4 times slower than
 # the release build's; scripts/sanitize.sh, docs/reliability.md).
+# -gline-tables-only: a sanitizer's report needs file and line in its stack
+# traces, not the variables' debug information, which made the objects 1.8
+# times larger and each compile about an eighth slower.
 # CATRA_TSAN=ON instead builds ThreadSanitizer (the two cannot share a binary).
 option(CATRA_TSAN "build type Sanitize with ThreadSanitizer instead of ASan+UBSan" OFF)
 if(CATRA_TSAN)
@@ -19,7 +22,7 @@ if(CATRA_TSAN)
 else()
   set(catra_sanitize_flags "-fsanitize=address,undefined -fno-sanitize-recover=all")
 endif()
-set(CMAKE_CXX_FLAGS_SANITIZE "-O2 -g -fno-omit-frame-pointer ${catra_sanitize_flags}")
+set(CMAKE_CXX_FLAGS_SANITIZE "-O2 -gline-tables-only -fno-omit-frame-pointer ${catra_sanitize_flags}")
 set(CMAKE_C_FLAGS_SANITIZE "${CMAKE_CXX_FLAGS_SANITIZE}")
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")

@@ -2,18 +2,32 @@
 # CI stage after the tests (issue 12): one clang build, type Sanitize
 # (AddressSanitizer + UndefinedBehaviorSanitizer, every finding fatal) with
 # the libFuzzer harnesses, into build-sanitize/; then
-#   1. the whole test suite under the sanitizers (ctest, as scripts/test.sh);
+#   1. the test suite under the sanitizers (ctest, as scripts/test.sh), less
+#      the tests labelled plain_only (tests/slow_tests.txt: slow end-to-end
+#      runs whose code paths faster tests reach too, so that under the
+#      sanitizers they would only repeat the plain stage more slowly);
 #   2. each parser's libFuzzer harness for FUZZ_SECONDS (default 60) from its
 #      seed corpus (scripts/fuzz.sh).
-# ThreadSanitizer needs a build of its own: scripts/sanitize.sh --tsan builds
-# build-tsan/ and runs the study runner's tests (threads and MPI) under it.
+# Usage: scripts/sanitize.sh [--full | --tsan]
+#   --full   every test under the sanitizers, plain_only ones too (about an
+#            hour more on 2 cores; for a bigger machine, or before a release)
+#   --tsan   ThreadSanitizer, which needs a build of its own: builds
+#            build-tsan/ and runs the study runner's tests (threads and MPI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+case "${1:-}" in
+  ""|--full|--tsan) ;;
+  -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+  *) echo "catra: scripts/sanitize.sh: unknown option ${1} (--full, --tsan or none)" >&2; exit 2 ;;
+esac
 ./scripts/install-deps.sh --sanitizers
 root=$(pwd)
 
 tsan=0
 [ "${1:-}" = "--tsan" ] && tsan=1
+# What the stage leaves out: nothing with --full.
+skip=(-LE plain_only)
+[ "${1:-}" = "--full" ] && skip=()
 if [ $tsan = 1 ]; then
   build=build-tsan
   flags=(-DCMAKE_BUILD_TYPE=Sanitize -DCATRA_TSAN=ON)
@@ -70,7 +84,7 @@ if [ $tsan = 1 ]; then
   run_ctest -R '^Study\.'
   exit 0
 fi
-run_ctest -E "$foreign"
-ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -R "$foreign"
+run_ctest -E "$foreign" "${skip[@]}"
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -R "$foreign" "${skip[@]}"
 cd "$root"
 ./scripts/fuzz.sh "$build"

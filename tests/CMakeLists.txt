@@ -13,6 +13,7 @@ catra_library(catra_test_support tests
 target_compile_definitions(catra_test_support PUBLIC
   CATRA_BINARY="$<TARGET_FILE:catra>"
   CATRA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  CATRA_FIXTURE_ROOT="${CMAKE_CURRENT_BINARY_DIR}/test-fixtures"
   CATRA_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs")
 add_dependencies(catra_test_support catra)
 
@@ -48,18 +49,43 @@ catra_test_executable(apps DIRS apps
   DEPS catra_display_layout catra_engine_session catra_test_support
        OpenImageIO::OpenImageIO SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
-# The label `slow` for the tests of slow_tests.txt. ctest reads this file after
+# The label `slow` for the tests of slow_tests.txt, and `plain_only` for those
+# of them marked so there: the sanitizer stage of CI leaves those out
+# (scripts/sanitize.sh; --full runs them too). ctest reads this file after
 # the discovered tests' own (TEST_INCLUDE_FILES run in order), so the tests
 # exist when it sets their labels. (gtest_discover_tests cannot pass a list of
 # labels through to the tests it discovers, and set_property(TEST) does not
-# work in ctest's scripts; set_tests_properties does.)
+# work in ctest's scripts; set_tests_properties does.) Tests that are not
+# discovered (add_test below) get their labels where they are added.
+# Each line: LAYER Suite.Name SECONDS [plain-only] [# why]. SECONDS (the
+# plain stage's time on 2 cores) is also the test's COST, so that ctest
+# starts the long tests first even on a clean clone, which has no cost data.
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.txt catra_slow_tests REGEX "^[a-z]+ [A-Za-z]")
 set(catra_slow_script "")
 foreach(line IN LISTS catra_slow_tests)
-  string(REPLACE " " ";" fields "${line}")
+  string(REGEX REPLACE "#.*$" "" fields "${line}")
+  string(STRIP "${fields}" fields)
+  string(REGEX REPLACE " +" ";" fields "${fields}")
+  list(LENGTH fields count)
+  if(count LESS 3 OR count GREATER 4)
+    message(FATAL_ERROR "tests/slow_tests.txt: '${line}': expected LAYER Suite.Name SECONDS [plain-only]")
+  endif()
   list(GET fields 0 layer)
   list(GET fields 1 name)
-  string(APPEND catra_slow_script "set_tests_properties([==[${name}]==] PROPERTIES LABELS \"${layer};slow\")\n")
+  list(GET fields 2 seconds)
+  if(NOT seconds MATCHES "^[0-9]+(\\.[0-9]+)?$")
+    message(FATAL_ERROR "tests/slow_tests.txt: '${line}': the third field is the test's time in seconds")
+  endif()
+  set(labels "${layer};slow")
+  if(count EQUAL 4)
+    list(GET fields 3 mark)
+    if(NOT mark STREQUAL "plain-only")
+      message(FATAL_ERROR "tests/slow_tests.txt: '${line}': the fourth field may only be plain-only")
+    endif()
+    string(APPEND labels ";plain_only")
+  endif()
+  string(APPEND catra_slow_script
+         "set_tests_properties([==[${name}]==] PROPERTIES LABELS \"${labels}\" COST ${seconds})\n")
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake "${catra_slow_script}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake)
@@ -72,7 +98,9 @@ if(Python3_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent/compare_truth.py
                    --catra $<TARGET_FILE:catra> --seed 20261214 --count 10
                    --work ${CMAKE_CURRENT_BINARY_DIR}/independent_work)
-  set_tests_properties(independent_truth_reference PROPERTIES LABELS "observers;slow")
+  # plain_only: under the sanitizers it would only repeat, more slowly, what
+  # the truth maps' own tests (TruthMaps.*) run (tests/slow_tests.txt).
+  set_tests_properties(independent_truth_reference PROPERTIES LABELS "observers;slow;plain_only" COST 27)
   # The README and docs/ link only into the repository.
   add_test(NAME Docs.LinksStayInTheRepository
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${CMAKE_SOURCE_DIR})
@@ -93,7 +121,7 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
   add_test(NAME Install.AConsumerBuildsAgainstTheInstalledPackage
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.sh ${CMAKE_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/install_work "$<IF:$<TARGET_EXISTS:catra_python_planner>,python,no-python>")
-  set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES LABELS "apps;slow")
+  set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES LABELS "apps;slow" COST 9)
 endif()
 
 # The Python bindings (python/) against Debian's questplus, from the build
@@ -103,7 +131,7 @@ if(TARGET catra_python_planner)
            COMMAND /usr/bin/python3 -W ignore::DeprecationWarning -m unittest -v test_bindings
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(Python.BindingsReplayWatsonsExamplesAsQuestplusDoes PROPERTIES
-    LABELS "planner;slow"
+    LABELS "planner;slow" COST 11
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATRA_GOLDEN_QUEST=${CMAKE_CURRENT_SOURCE_DIR}/golden/quest;PYTHONDONTWRITEBYTECODE=1")
   # The PsychoPy-style example (examples/python/) runs with its simulated
   # observer (threshold -22 dB) and lands near it after 40 trials.

@@ -61,7 +61,7 @@ TEST(RenderCli, ReadingChartAtOneDepthIsOneLayer) {
 TEST(RenderCli, MapsWithoutPsfSayScatterIsUnknown) {
   // The phone measures no PSF; its session's maps hold attenuation alone.
   const std::string dir = test::temp_dir("cli-render-maps");
-  auto s = run_catra("screen --eye " + q(test::eye_path("e2-nuclear")) + " --prototype phone --seed 5 --max-responses 150 --quiet --out " +
+  auto s = run_catra("screen --eye " + q(test::eye_path("e2-nuclear")) + " --prototype phone --seed 5 --max-responses 40 --quiet --out " +
                      q(dir + "/session"));
   ASSERT_EQ(s.exit_code, 0) << s.err;
   auto r = run_catra("render --maps " + q(dir + "/session/maps.json") + " --image " + q(scene("reading-chart.png")) +

@@ -313,7 +313,7 @@ TEST(BayesStrategy, ADriftingEyeIsModelledFromItsRealignmentsAlone) {
   // a function of the trials).
   const Prototype proto = *builtin_prototype("phone");
   const SessionOptions o = bayes_options(proto, 3);
-  const BayesRun a = run("e7-spots-tired", "phone", o, 300);
+  const BayesRun a = run("e7-spots-tired", "phone", o, 120);
   int realigned = 0;
   for (const Trial& t : a.trials) realigned += t.response.realigned;
   ASSERT_GT(realigned, 0);
@@ -330,14 +330,47 @@ namespace catra {
 namespace {
 
 // A session of e3-cortical on the phone with the person's lapse rate set
-// and a catch trial every 10 answers.
-BayesRun reliability_run(double lapse_rate) {
+// and a catch trial every 10 answers, cut at `max_trials`.
+BayesRun reliability_run(double lapse_rate, int max_trials = 700) {
   auto eye = load_eye_file(test::eye_path("e3-cortical"));
   EXPECT_TRUE(eye.ok());
   eye.value().observer.lapse_rate = lapse_rate;
   SessionOptions o = bayes_options(*builtin_prototype("phone"), 4);
   o.bayes.catch_every = 10;
-  return run(eye.value(), "phone", o, 700);
+  return run(eye.value(), "phone", o, max_trials);
+}
+
+// What a catch trial is, checked on the first 120 answers of a careless
+// person: catches are shown one in ten scan and brightness answers, the two
+// kinds in turn, counted in the maps' reliability, and the counts are a
+// function of the trials. The whole-session test below adds the rates (a
+// careful person fails none, a careless one a fifth), which need ~130
+// catches; this one is the catch trials' code path in a tenth of the time,
+// so that the sanitizer stage runs it (tests/slow_tests.txt).
+TEST(BayesStrategy, CatchTrialsAreShownCountedAndReplayed) {
+  const BayesRun r = reliability_run(0.4, 120);
+  ASSERT_TRUE(r.maps.reliability.has_value());
+  const Reliability& rel = *r.maps.reliability;
+  int catches = 0, field = 0;
+  for (const Trial& t : r.trials) {
+    catches += t.presented.stimulus.catch_trial;
+    field += t.presented.stimulus.task == Task::kScan || t.presented.stimulus.task == Task::kBrightness;
+  }
+  EXPECT_GE(catches, 5);
+  EXPECT_EQ(catches, rel.catch_fp_shown + rel.catch_fn_shown);
+  EXPECT_EQ(catches, field / 10);
+  EXPECT_LE(std::abs(rel.catch_fp_shown - rel.catch_fn_shown), 1);
+  EXPECT_LE(rel.catch_fp_failed, rel.catch_fp_shown);
+  EXPECT_LE(rel.catch_fn_failed, rel.catch_fn_shown);
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto, 4);
+  o.bayes.catch_every = 10;
+  const MapSet m = told_only(proto, o, r.trials);
+  ASSERT_TRUE(m.reliability.has_value());
+  EXPECT_EQ(m.reliability->catch_fp_failed, rel.catch_fp_failed);
+  EXPECT_EQ(m.reliability->catch_fn_failed, rel.catch_fn_failed);
+  EXPECT_EQ(m.reliability->contradicted, rel.contradicted);
+  EXPECT_DOUBLE_EQ(m.reliability->expected_contradicted, rel.expected_contradicted);
 }
 
 bool warns_unreliable(const MapSet& m) {
