@@ -53,11 +53,13 @@ if [ $tsan = 0 ]; then
   done
 fi
 echo "catra: building $build (clang, sanitizers)" >&2
+started=$SECONDS
 if ! cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" >"$log" 2>&1; then
   tail -50 "$log" >&2
   echo "catra: the sanitizer build failed (log: $log)" >&2
   exit 1
 fi
+echo "catra: $build built in $((SECONDS - started)) s" >&2
 
 # Every finding ends the test that made it.
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1"
@@ -84,7 +86,11 @@ if [ $tsan = 1 ]; then
   run_ctest -R '^Study\.'
   exit 0
 fi
+started=$SECONDS
 run_ctest -E "$foreign" "${skip[@]}"
 ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -R "$foreign" "${skip[@]}"
+echo "catra: the tests under the sanitizers took $((SECONDS - started)) s" >&2
 cd "$root"
+started=$SECONDS
 ./scripts/fuzz.sh "$build"
+echo "catra: fuzzing took $((SECONDS - started)) s" >&2
