@@ -27,15 +27,25 @@ set(CMAKE_C_FLAGS_SANITIZE "${CMAKE_CXX_FLAGS_SANITIZE}")
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${catra_sanitize_flags}")
 
-# CATRA_FUZZ=ON (clang only; scripts/fuzz.sh): every library also carries
-# libFuzzer's coverage instrumentation, and tests/fuzz/ builds the libFuzzer
-# harnesses beside their replay drivers. Use it with build type Sanitize.
+# CATRA_FUZZ=ON (clang only; scripts/fuzz.sh): tests/fuzz/ builds the
+# libFuzzer harnesses beside their replay drivers, and the code they fuzz
+# carries libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link).
+# Use it with build type Sanitize. The instrumentation goes only where the
+# harnesses' inputs lead: the libraries that hold the parsers and what they
+# read with (CATRA_FUZZ_COVERAGE_TARGETS, applied in catra_library), the
+# planner's files that `catra quest`'s grid checks run
+# (CATRA_FUZZ_COVERAGE_SOURCES), and the harnesses. Not in the rest (the
+# strategies, the session, the renderer): its coverage guides no harness,
+# and its trace-cmp callbacks, one per comparison in every loop, made the
+# sanitizer stage's long sessions several times slower.
 option(CATRA_FUZZ "build the libFuzzer harnesses (clang)" OFF)
 if(CATRA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CATRA_FUZZ=ON needs clang (CXX=clang++): libFuzzer is part of clang")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(CATRA_FUZZ_COVERAGE_TARGETS catra_engine_core catra_engine_optics catra_engine_maps catra_observers
+      catra_studies catra_display_calibration)
+  set(CATRA_FUZZ_COVERAGE_SOURCES ${CMAKE_SOURCE_DIR}/planner/psychometric.cpp ${CMAKE_SOURCE_DIR}/planner/grid_posterior.cpp)
 endif()
 
 include(cmake/dependencies.cmake)

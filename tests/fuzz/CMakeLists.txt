@@ -27,6 +27,8 @@ foreach(name IN LISTS CATRA_FUZZ_TARGETS)
     else()
       set(target catra_fuzz_${name})
       add_executable(${target} ${sources})
+      # -fsanitize=fuzzer: the harness's own code instrumented, and libFuzzer's main.
+      target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
       target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     endif()
     target_link_libraries(${target} PRIVATE ${catra_fuzz_deps_${name}})
