@@ -1,4 +1,4 @@
-add_executable(catra main.cpp screen_command.cpp truth_command.cpp score_command.cpp study_command.cpp quest_command.cpp quest_spec.cpp calibrate_command.cpp display_command.cpp subject_id.cpp export_command.cpp render_command.cpp report_command.cpp)
+add_executable(catra main.cpp screen_command.cpp truth_command.cpp score_command.cpp study_command.cpp quest_command.cpp quest_spec.cpp calibrate_command.cpp display_command.cpp subject_id.cpp export_command.cpp render_command.cpp report_command.cpp output_paths.cpp)
 target_include_directories(catra PRIVATE ${CMAKE_BINARY_DIR}/include_roots/apps)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include_roots/apps)
 if(NOT EXISTS ${CMAKE_BINARY_DIR}/include_roots/apps/apps)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/output_paths.h"
 #include "display/calibration/calibration.h"
 #include "display/calibration/photometer_readings.h"
 #include "engine/core/atomic_file.h"
@@ -148,6 +149,11 @@ CommandRun add_calibrate_command(CLI::App& app) {
     const std::string header = "# " + proto->name + ", " + display_layer_name(layer) + " layer calibrated by `catra calibrate --model " +
                                calibration_model_name(options.model) + "` from " + args->measurements + " (RMS residual " +
                                formatted("%.3f", fit->rms_residual_percent) + " %)\n";
+    // The output's folder only now that the input is checked (output_paths.h).
+    if (Status s = make_parent_folders("--out", args->out); !s.ok()) {
+      std::cerr << "catra calibrate: " << s.error().message << "\n";
+      return kExitFailure;
+    }
     if (Status s = write_file_atomically(args->out, header + prototype_to_toml(calibrated) + "\n"); !s.ok()) {
       std::cerr << "catra calibrate: " << s.error().message << "\n";
       return kExitFailure;

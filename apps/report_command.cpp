@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "apps/commands.h"
+#include "apps/output_paths.h"
 #include "engine/core/atomic_file.h"
 #include "engine/core/version.h"
 #include "report/chromium.h"
@@ -43,18 +44,6 @@ std::string default_scene() {
   const fs::path source = fs::path(CATRA_SOURCE_SCENES_DIR) / "night-driving.exr";
   if (!std::string(CATRA_SOURCE_SCENES_DIR).empty() && fs::is_regular_file(source, ec)) return source.string();
   return "";
-}
-
-// Makes the folders `path` lies in, as the other commands make the folders of
-// their outputs (catra screen --out, catra export --out): `--out NEW/x.html`
-// needs no mkdir first. `option` names the path in the message.
-Status make_parent_folders(const std::string& option, const std::string& path) {
-  const fs::path parent = fs::path(path).parent_path();
-  if (parent.empty()) return {};
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) return Error{option + " " + path + ": cannot make its parent folder: " + ec.message()};
-  return {};
 }
 
 int run_report(const ReportArgs& a) {

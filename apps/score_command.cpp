@@ -1,8 +1,8 @@
 // `catra score`: a session's maps against the truth (session-output.md, "Scoring").
-#include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/output_paths.h"
 #include "engine/core/atomic_file.h"
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
@@ -39,13 +39,14 @@ CommandRun add_score_command(CLI::App& app) {
       std::cerr << "catra score: " << truth.error().message << "\n";
       return kExitBadInput;
     }
+    // The outputs' folders only now that the input is checked (output_paths.h).
+    Status folders = make_parent_folders("--out", args->out);
+    if (folders.ok() && !args->images.empty()) folders = make_folder("--images", args->images);
+    if (!folders.ok()) {
+      std::cerr << "catra score: " << folders.error().message << "\n";
+      return kExitFailure;
+    }
     if (!args->images.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(args->images, ec);
-      if (ec) {
-        std::cerr << "catra score: --images " << args->images << ": cannot be made: " << ec.message() << "\n";
-        return kExitFailure;
-      }
       if (Status s = write_comparison_images(est.value(), truth.value(), args->images, nullptr); !s.ok()) {
         std::cerr << "catra score: " << s.error().message << "\n";
         return kExitFailure;

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "apps/output_paths.h"
 #include "engine/maps/map_images.h"
 #include "engine/maps/maps_json.h"
 #include "engine/optics/prototype.h"
@@ -48,13 +49,18 @@ CommandRun add_truth_command(CLI::App& app) {
       return kExitBadInput;
     }
     const MapSet truth = truth_maps(eye.value(), proto.value(), args->criterion);
+    // The outputs' folders only now that the input is checked (output_paths.h).
+    Status folders = make_parent_folders("--out", args->out);
+    if (folders.ok() && !args->images.empty()) folders = make_folder("--images", args->images);
+    if (!folders.ok()) {
+      std::cerr << "catra truth: " << folders.error().message << "\n";
+      return kExitFailure;
+    }
     if (Status s = write_maps_file(truth, args->out); !s.ok()) {
       std::cerr << "catra truth: " << s.error().message << "\n";
       return kExitFailure;
     }
     if (!args->images.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(args->images, ec);
       std::vector<std::string> written;
       if (Status s = write_map_images(truth, args->images, &written); !s.ok()) {
         std::cerr << "catra truth: " << s.error().message << "\n";

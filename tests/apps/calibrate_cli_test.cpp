@@ -51,6 +51,28 @@ TEST(CalibrateCli, GammaOnTheExampleWritesAPrototypeThatLoadsBack) {
   fs::remove_all(dir);
 }
 
+// As every command (apps/output_paths.h): --out NEW/x.toml makes its folder,
+// bad input makes none, and one that cannot be made exits 1 naming --out.
+TEST(CalibrateCli, MakesTheFolderOfItsOutput) {
+  const std::string dir = test::temp_dir("cli-calibrate-folders");
+  const std::string out = dir + "/new/folder/calibrated.toml";
+  auto r = run_catra("calibrate --prototype dual_lcd --measurements " + q(example_csv()) + " --out " + q(out) +
+                     " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_TRUE(load_prototype_file(out).ok());
+  auto bad = run_catra("calibrate --prototype dual_lcd --measurements " + q(dir + "/none.csv") + " --out " +
+                       q(dir + "/refused/calibrated.toml"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(dir + "/refused"));
+  test::write_text(dir + "/a-file", "");
+  auto blocked = run_catra("calibrate --prototype dual_lcd --measurements " + q(example_csv()) + " --out " +
+                           q(dir + "/a-file/sub/calibrated.toml") + " --quiet");
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
+  EXPECT_TRUE(contains(blocked.err, "--out " + dir + "/a-file/sub/calibrated.toml: cannot make its parent folder"))
+      << blocked.err;
+  fs::remove_all(dir);
+}
+
 TEST(CalibrateCli, MonotoneWritesATransferCurve) {
   const std::string dir = test::temp_dir("cli-calibrate-monotone");
   const std::string out = dir + "/table.toml";

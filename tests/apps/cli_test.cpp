@@ -246,6 +246,46 @@ TEST(Cli, TruthWritesMapsJson) {
   fs::remove_all(dir);
 }
 
+// Every command makes the folders of its outputs (apps/output_paths.h), once
+// the input is checked: bad input makes none, and a folder that cannot be
+// made exits 1 naming the option and the path.
+TEST(Cli, TruthMakesTheFoldersOfItsOutputs) {
+  const std::string dir = test::temp_dir("cli-truth-folders");
+  const std::string out = dir + "/new/folder/truth.json";
+  const std::string images = dir + "/other/new folder/images";
+  auto r = run_catra("truth --prototype phone --out " + q(out) + " --images " + q(images) + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(test::read_text(out), "\"catra.maps/1\""));
+  EXPECT_TRUE(fs::is_regular_file(images + "/attenuation.png"));
+  auto bad = run_catra("truth --prototype nope --out " + q(dir + "/refused/truth.json"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(dir + "/refused"));
+  test::write_text(dir + "/a-file", "");
+  auto blocked = run_catra("truth --prototype phone --out " + q(dir + "/a-file/sub/truth.json"));
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
+  EXPECT_TRUE(contains(blocked.err, "--out " + dir + "/a-file/sub/truth.json: cannot make its parent folder"))
+      << blocked.err;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScoreMakesTheFoldersOfItsOutputs) {
+  const std::string dir = test::temp_dir("cli-score-folders");
+  const std::string truth = dir + "/truth.json";
+  ASSERT_EQ(run_catra("truth --prototype phone --out " + q(truth) + " --quiet").exit_code, 0);
+  const std::string out = dir + "/new/folder/score.json";
+  const std::string images = dir + "/other/new folder/images";
+  auto r = run_catra("score --maps " + q(truth) + " --truth " + q(truth) + " --out " + q(out) + " --images " +
+                     q(images) + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(test::read_text(out), nullptr, false).is_discarded()) << test::read_text(out);
+  EXPECT_TRUE(fs::is_regular_file(images + "/attenuation-comparison.png"));
+  auto bad = run_catra("score --maps " + q(dir + "/none.json") + " --truth " + q(truth) + " --out " +
+                       q(dir + "/refused/score.json"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(dir + "/refused"));
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ScreenTwiceIntoOneFolderNeedsForceOrResume) {
   const std::string dir = test::temp_dir("cli-screen-twice");
   const std::string out = dir + "/out";
