@@ -105,6 +105,10 @@ if(Python3_FOUND)
   add_test(NAME Docs.LinksStayInTheRepository
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(Docs.LinksStayInTheRepository PROPERTIES LABELS docs)
+  # The example command lines of the README and docs/ name real subcommands and options.
+  add_test(NAME Docs.ExampleCommandLinesNameRealOptions
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py ${CMAKE_SOURCE_DIR} $<TARGET_FILE:catra>)
+  set_tests_properties(Docs.ExampleCommandLinesNameRealOptions PROPERTIES LABELS docs)
   # The README's generated sections are replaced in one place (scripts/readme_markers.py).
   add_test(NAME Scripts.ReadmeMarkersReplaceOneSectionOrNothing
            COMMAND ${Python3_EXECUTABLE} -m unittest -v test_readme_markers
