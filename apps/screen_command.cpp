@@ -74,7 +74,7 @@ int bad_input(const std::string& message) {
   return kExitBadInput;
 }
 
-// `--json`: the same summary, machine-readable (docs: README, "The catra command").
+// `--json`: the same summary, machine-readable (docs/cli.md, "What every command keeps to").
 void print_summary_json(const MapSet& m, const std::string& dir, const std::vector<std::string>& images,
                         const std::string& stop_reason, int replayed) {
   nlohmann::ordered_json j;

@@ -9,8 +9,9 @@
 #   2. each parser's libFuzzer harness for FUZZ_SECONDS (default 60) from its
 #      seed corpus (scripts/fuzz.sh).
 # Usage: scripts/sanitize.sh [--full | --tsan]
-#   --full   every test under the sanitizers, plain_only ones too (about an
-#            hour more on 2 cores; for a bigger machine, or before a release)
+#   --full   every test under the sanitizers, plain_only ones too (about 5
+#            minutes more on 2 cores: 600 s of test time, 2.4 times the plain
+#            stage's; for a bigger machine, or before a release)
 #   --tsan   ThreadSanitizer, which needs a build of its own: builds
 #            build-tsan/ and runs the study runner's tests (threads and MPI)
 set -euo pipefail

@@ -109,7 +109,7 @@ if(Python3_FOUND)
   add_test(NAME Docs.ExampleCommandLinesNameRealOptions
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py ${CMAKE_SOURCE_DIR} $<TARGET_FILE:catra>)
   set_tests_properties(Docs.ExampleCommandLinesNameRealOptions PROPERTIES LABELS docs)
-  # The README's generated sections are replaced in one place (scripts/readme_markers.py).
+  # The generated sections of docs/evaluation.md and docs/cli.md are replaced in one place (scripts/readme_markers.py).
   add_test(NAME Scripts.ReadmeMarkersReplaceOneSectionOrNothing
            COMMAND ${Python3_EXECUTABLE} -m unittest -v test_readme_markers
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
