@@ -340,9 +340,42 @@ BayesRun reliability_run(double lapse_rate, int max_trials = 700) {
   return run(eye.value(), "phone", o, max_trials);
 }
 
+// The catches of a reliability_run: one in ten scan and brightness answers,
+// the two kinds in turn, each named in the log and counted in the maps'
+// reliability. Returns how many were shown.
+int expect_catches_as_planned(const BayesRun& run) {
+  EXPECT_TRUE(run.maps.reliability.has_value());
+  if (!run.maps.reliability) return 0;
+  const Reliability& r = *run.maps.reliability;
+  int catches = 0, field = 0;
+  for (const Trial& t : run.trials) {
+    catches += t.presented.stimulus.catch_trial;
+    field += t.presented.stimulus.task == Task::kScan || t.presented.stimulus.task == Task::kBrightness;
+  }
+  EXPECT_EQ(catches, r.catch_fp_shown + r.catch_fn_shown);
+  EXPECT_EQ(catches, field / 10);
+  EXPECT_LE(std::abs(r.catch_fp_shown - r.catch_fn_shown), 1);
+  return catches;
+}
+
+// The reliability counts are a function of the trials: a strategy told a
+// reliability_run's trials without planning them has the same.
+void expect_reliability_replays(const BayesRun& run) {
+  ASSERT_TRUE(run.maps.reliability.has_value());
+  const Reliability& r = *run.maps.reliability;
+  const Prototype proto = *builtin_prototype("phone");
+  SessionOptions o = bayes_options(proto, 4);
+  o.bayes.catch_every = 10;
+  const MapSet m = told_only(proto, o, run.trials);
+  ASSERT_TRUE(m.reliability.has_value());
+  EXPECT_EQ(m.reliability->catch_fp_failed, r.catch_fp_failed);
+  EXPECT_EQ(m.reliability->catch_fn_failed, r.catch_fn_failed);
+  EXPECT_EQ(m.reliability->contradicted, r.contradicted);
+  EXPECT_DOUBLE_EQ(m.reliability->expected_contradicted, r.expected_contradicted);
+}
+
 // What a catch trial is, checked on the first 120 answers of a careless
-// person: catches are shown one in ten scan and brightness answers, the two
-// kinds in turn, counted in the maps' reliability, and the counts are a
+// person: catches are shown as planned and counted, and the counts are a
 // function of the trials. The whole-session test below adds the rates (a
 // careful person fails none, a careless one a fifth), which need ~130
 // catches; this one is the catch trials' code path in a tenth of the time,
@@ -350,27 +383,11 @@ BayesRun reliability_run(double lapse_rate, int max_trials = 700) {
 TEST(BayesStrategy, CatchTrialsAreShownCountedAndReplayed) {
   const BayesRun r = reliability_run(0.4, 120);
   ASSERT_TRUE(r.maps.reliability.has_value());
+  EXPECT_GE(expect_catches_as_planned(r), 5);
   const Reliability& rel = *r.maps.reliability;
-  int catches = 0, field = 0;
-  for (const Trial& t : r.trials) {
-    catches += t.presented.stimulus.catch_trial;
-    field += t.presented.stimulus.task == Task::kScan || t.presented.stimulus.task == Task::kBrightness;
-  }
-  EXPECT_GE(catches, 5);
-  EXPECT_EQ(catches, rel.catch_fp_shown + rel.catch_fn_shown);
-  EXPECT_EQ(catches, field / 10);
-  EXPECT_LE(std::abs(rel.catch_fp_shown - rel.catch_fn_shown), 1);
   EXPECT_LE(rel.catch_fp_failed, rel.catch_fp_shown);
   EXPECT_LE(rel.catch_fn_failed, rel.catch_fn_shown);
-  const Prototype proto = *builtin_prototype("phone");
-  SessionOptions o = bayes_options(proto, 4);
-  o.bayes.catch_every = 10;
-  const MapSet m = told_only(proto, o, r.trials);
-  ASSERT_TRUE(m.reliability.has_value());
-  EXPECT_EQ(m.reliability->catch_fp_failed, rel.catch_fp_failed);
-  EXPECT_EQ(m.reliability->catch_fn_failed, rel.catch_fn_failed);
-  EXPECT_EQ(m.reliability->contradicted, rel.contradicted);
-  EXPECT_DOUBLE_EQ(m.reliability->expected_contradicted, rel.expected_contradicted);
+  expect_reliability_replays(r);
 }
 
 bool warns_unreliable(const MapSet& m) {
@@ -387,16 +404,7 @@ TEST(BayesStrategy, CatchTrialsMeasureThePersonsReliability) {
   for (const BayesRun* run : {&careful, &careless}) {
     ASSERT_TRUE(run->maps.reliability.has_value());
     const Reliability& r = *run->maps.reliability;
-    // One catch in ten scan and brightness answers, the two kinds in turn,
-    // each named in the log.
-    int catches = 0, field = 0;
-    for (const Trial& t : run->trials) {
-      catches += t.presented.stimulus.catch_trial;
-      field += t.presented.stimulus.task == Task::kScan || t.presented.stimulus.task == Task::kBrightness;
-    }
-    EXPECT_EQ(catches, r.catch_fp_shown + r.catch_fn_shown);
-    EXPECT_EQ(catches, field / 10);
-    EXPECT_LE(std::abs(r.catch_fp_shown - r.catch_fn_shown), 1);
+    expect_catches_as_planned(*run);
     EXPECT_LE(r.contradicted, r.confident);
     EXPECT_LE(r.scan_false_faded, r.scan_confident_clear);
     EXPECT_LE(r.scan_false_clear, r.scan_confident_faded);
@@ -413,17 +421,7 @@ TEST(BayesStrategy, CatchTrialsMeasureThePersonsReliability) {
   EXPECT_NEAR(failed, 0.2, 3 * std::sqrt(0.2 * 0.8 / (b.catch_fp_shown + b.catch_fn_shown)));
   EXPECT_TRUE(warns_unreliable(careless.maps));
 
-  // The counts are a function of the trials: a strategy told them without
-  // planning has the same.
-  const Prototype proto = *builtin_prototype("phone");
-  SessionOptions o = bayes_options(proto, 4);
-  o.bayes.catch_every = 10;
-  const MapSet m = told_only(proto, o, careless.trials);
-  ASSERT_TRUE(m.reliability.has_value());
-  EXPECT_EQ(m.reliability->catch_fp_failed, b.catch_fp_failed);
-  EXPECT_EQ(m.reliability->catch_fn_failed, b.catch_fn_failed);
-  EXPECT_EQ(m.reliability->contradicted, b.contradicted);
-  EXPECT_DOUBLE_EQ(m.reliability->expected_contradicted, b.expected_contradicted);
+  expect_reliability_replays(careless);
 }
 
 }  // namespace
