@@ -55,6 +55,7 @@ struct ScreenArgs {
   std::string display;  // empty: the observer's own (none, offscreen for through-display, window for a person)
   int scan_points = 0;
   int catch_every = 0;
+  double min_opacity_mm2 = 0.1;
   double scan_dwell_s = 0.5;
   int pace_ms = 0;
   int far_monitor = 0;
@@ -91,6 +92,9 @@ void print_summary_json(const MapSet& m, const std::string& dir, const std::vect
   add_opacity_figures(m, j);
   j["cataract_p"] = m.summary.cataract_p;
   j["cataract_outcome"] = m.summary.cataract_outcome;
+  if (m.summary.covered_share) j["covered_share"] = *m.summary.covered_share;
+  if (m.summary.information_bound_answers) j["information_bound_answers"] = *m.summary.information_bound_answers;
+  if (m.summary.efficiency) j["efficiency"] = *m.summary.efficiency;
   nlohmann::ordered_json responses = nlohmann::ordered_json::object();
   int total = 0;
   for (Task t : kAllTasks) {
@@ -131,6 +135,15 @@ void print_summary(const MapSet& m, const std::string& dir, const std::vector<st
   o << "  cataract present   " << (m.summary.cataract_outcome == "refer" ? "cannot tell: refer" : (m.summary.cataract_decision ? "yes" : "no"))
     << std::setprecision(3) << " (P = " << m.summary.cataract_p << ")\n" << std::setprecision(2);
   if (!m.stop_reason.empty()) o << "  stopped because    " << m.stop_reason << "\n";
+  if (m.summary.covered_share) {
+    o << "  looked at          " << std::setprecision(0) << 100.0 * *m.summary.covered_share
+      << "% of the reachable lens (within the smallest opacity's radius of a probed beam found clear)\n"
+      << std::setprecision(2);
+  }
+  if (m.summary.efficiency && m.summary.information_bound_answers) {
+    o << "  efficiency         " << *m.summary.efficiency << " (no design can clear this pupil in under "
+      << std::setprecision(0) << *m.summary.information_bound_answers << " answers)\n" << std::setprecision(2);
+  }
   if (m.reliability && m.reliability->confident > 0) {
     const Reliability& r = *m.reliability;
     o << "  reliability        " << r.contradicted << " of " << r.confident
@@ -253,6 +266,7 @@ Result<SessionOptions> new_session_options(const ScreenArgs& a, const Prototype&
   options.scan_points = a.scan_points;
   options.scan_dwell_s = a.scan_dwell_s;
   options.bayes.catch_every = a.catch_every;
+  options.bayes.min_opacity_mm2 = a.min_opacity_mm2;
   CATRA_TRY(options.validate(proto));
   return options;
 }
@@ -552,6 +566,11 @@ CommandRun add_screen_command(CLI::App& app) {
                   "their failures reported as the person's reliability; 0: none")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--min-opacity-mm2", a->min_opacity_mm2,
+                  "bayes: the smallest opacity (mm^2, at the opacity criterion) a \"clear\" verdict rules out and the "
+                  "miss rule looks for, in (0, 10]")
+      ->check(CLI::Range(1e-9, 10.0))
+      ->capture_default_str();
   cmd->add_option("--maps", a->maps, "Maps to measure: opacity,attenuation,psf,contrast (default: all the prototype can)");
   cmd->add_option("--opacity-criterion", a->criterion, "Attenuation at which a cell counts as opaque, in (0, 1)")
       ->check(CLI::Range(0.0, 1.0))
@@ -600,7 +619,7 @@ CommandRun add_screen_command(CLI::App& app) {
   for (const char* name : {"--eye", "--prototype", "--strategy", "--seed", "--out", "--max-responses", "--screen",
                            "--maps", "--opacity-criterion", "--scan-points", "--scan-dwell", "--force", "--observer",
                            "--max-minutes", "--targets", "--bayes-prior", "--bayes-inference", "--catch-every",
-                           "--subject", "--keep-subject-id", "--subject-salt"}) {
+                           "--min-opacity-mm2", "--subject", "--keep-subject-id", "--subject-salt"}) {
     resume->excludes(cmd->get_option(name));
   }
   return [a]() { return run_screen(*a); };

@@ -232,6 +232,9 @@ Result<StudySpec> parse_study_toml(const std::string& text, const std::string& l
     auto catches = se.integer("catch_every");
     CATRA_TRY(catches);
     s.session.bayes.catch_every = static_cast<int>(catches.value().value_or(0));
+    auto min_area = se.number("min_opacity_mm2");
+    CATRA_TRY(min_area);
+    s.session.bayes.min_opacity_mm2 = min_area.value().value_or(0.1);
     auto targets = se.string("targets");
     CATRA_TRY(targets);
     if (targets.value()) {

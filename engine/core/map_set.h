@@ -41,6 +41,14 @@ struct MapSummary {
   // "clear" (p <= 0.05) or "refer" (the answers could not tell at 95%: the
   // person should see a clinician). Empty for truth maps.
   std::string cataract_outcome;
+  // Strategy bayes (issue 26): the share of the reachable lens covered by
+  // probed beams whose answers say clear (bayes_covering.h), the least number
+  // of answers any design needs to clear this pupil (information_bound.h, at
+  // the estimated radius), and, for a "clear" verdict, efficiency = that
+  // bound / the scan and brightness answers given. Absent elsewhere.
+  std::optional<double> covered_share;
+  std::optional<double> information_bound_answers;
+  std::optional<double> efficiency;
   std::vector<std::string> warnings;
 };
 

@@ -49,6 +49,9 @@ ordered_json maps_to_json(const MapSet& m) {
                                  : ordered_json(nullptr);
   s["cataract_present"] = ordered_json{{"p", m.summary.cataract_p}, {"decision", m.summary.cataract_decision}};
   if (!m.summary.cataract_outcome.empty()) s["cataract_present"]["outcome"] = m.summary.cataract_outcome;
+  if (m.summary.covered_share) s["covered_share"] = *m.summary.covered_share;
+  if (m.summary.information_bound_answers) s["information_bound_answers"] = *m.summary.information_bound_answers;
+  if (m.summary.efficiency) s["efficiency"] = *m.summary.efficiency;
   s["warnings"] = m.summary.warnings;
   j["summary"] = std::move(s);
   if (!m.stop_reason.empty()) j["stop_reason"] = m.stop_reason;
@@ -186,6 +189,11 @@ Result<MapSet> maps_from_json(const json& j, const std::string& label) try {
       m.summary.cataract_p = s["cataract_present"].value("p", 0.0);
       m.summary.cataract_decision = s["cataract_present"].value("decision", false);
       m.summary.cataract_outcome = s["cataract_present"].value("outcome", std::string());
+    }
+    for (auto [key, field] : {std::pair{"covered_share", &m.summary.covered_share},
+                              std::pair{"information_bound_answers", &m.summary.information_bound_answers},
+                              std::pair{"efficiency", &m.summary.efficiency}}) {
+      if (s.contains(key) && s[key].is_number()) *field = s[key].get<double>();
     }
     if (s.contains("warnings") && s["warnings"].is_array()) {
       for (const json& w : s["warnings"]) {

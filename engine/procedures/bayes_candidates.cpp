@@ -8,9 +8,11 @@
 
 namespace catra {
 
-std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& st) {
+std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& st,
+                                                     const Covering& covering) {
   std::vector<std::pair<double, Cell>> refs;
   for (const Cell& c : model.lattice().tests) {
+    if (!covering.probed_clear(c, st)) continue;
     const int n = model.lattice().index.at(c);
     refs.emplace_back(st.ea[n] + 2.0 * std::sqrt(st.va[n]), c);
   }
@@ -45,6 +47,17 @@ Stimulus brightness_question(const Prototype& prototype, Cell t, int k, Cell ref
   return s;
 }
 
+Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
+                           const std::vector<std::pair<double, Cell>>& refs, Cell t) {
+  const double weber = BayesPopulation::weber();
+  const Cell ref = reference_for(model, refs, t);
+  const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, 0, ref, 0.0), true);
+  const double mu_u = g.moments(o.u).first;
+  const double eta_at_zero = o.F(mu_u) + g.moments(o.zeta).first;
+  const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
+  return brightness_question(model.prototype(), t, 0, ref, -eta_crit * weber);
+}
+
 std::vector<Stimulus> field_questions(const BayesLensModel& model, const planner::GaussianField& g,
                                       const std::vector<std::pair<double, Cell>>& refs, double scan_dwell_s) {
   const double weber = BayesPopulation::weber();
@@ -55,7 +68,7 @@ std::vector<Stimulus> field_questions(const BayesLensModel& model, const planner
     scan.cell = t;
     scan.dwell_s = scan_dwell_s;
     out.push_back(scan);
-    if (refs.size() < 2 && refs.front().second == t) continue;
+    if (refs.empty() || (refs.size() < 2 && refs.front().second == t)) continue;
     const Cell ref = reference_for(model, refs, t);
     if (ref == t) continue;
     // The level that puts the test at its predictive median, and the one at

@@ -15,17 +15,27 @@
 #include <vector>
 
 #include "engine/core/stimulus.h"
+#include "engine/procedures/bayes_covering.h"
 #include "engine/procedures/bayes_lens_model.h"
 
 namespace catra {
 
 // Clear, trusted reference cells: the (at most six) test cells of lowest
-// upper bound of attenuation, E[a] + 2 SD, with that bound, lowest first.
-std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& averaged);
+// upper bound of attenuation, E[a] + 2 SD, with that bound, lowest first,
+// among the cells probed themselves and believed clear (Covering::
+// probed_clear; issue 26: a cell never probed is no reference). Empty before
+// any such cell: then only scans are asked.
+std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& averaged,
+                                                     const Covering& covering);
 
 // The reference for test cell t: the lowest upper bound plus the
 // Stiles-Crawford uncertainty their radius difference brings.
 Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<double, Cell>>& refs, Cell t);
+
+// The match that covers test cell t (bayes_covering.h): at the opacity
+// criterion's level against its reference.
+Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
+                           const std::vector<std::pair<double, Cell>>& refs, Cell t);
 
 // A brightness match of test cell t (dot radius k px) against `ref` at
 // ln(L_test / L_ref) = log_ratio, the brighter dot at full white, clamped to

@@ -132,7 +132,7 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
     // periphery and declared e3-cortical's peripheral spokes absent.
     Eigen::VectorXd mean(M + 2);
     for (int a = 0; a < M; ++a) mean[a] = mu + (density ? 1.33 : sparse ? 0.6 : 0.05) * glm::dot(L.xy_mm[a], L.xy_mm[a]) / (R * R);
-    mean[M] = map_assembly::kStilesCrawfordRho;
+    mean[M] = P::kRhoMean;
     mean[M + 1] = P::kFadingThresholdMean;
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(M + 2, M + 2);
     for (int a = 0; a < M; ++a) {
@@ -150,9 +150,9 @@ BayesLensModel::BayesLensModel(const Prototype& prototype, const SessionOptions&
   // H0: haze uniform on [0, crit); H2: a uniform cataract, uniform on
   // [crit, 0.95]; rho and theta normal with their population priors.
   const UniformLensModel ulm{P::kLapse, P::fading_sd(), P::weber()};
-  h0_.emplace(0.0, options.opacity_criterion, 10, map_assembly::kStilesCrawfordRho, P::kRhoSd, P::kFadingThresholdMean,
+  h0_.emplace(0.0, options.opacity_criterion, 10, P::kRhoMean, P::kRhoSd, P::kFadingThresholdMean,
               P::kFadingThresholdSd, ulm);
-  h2_.emplace(options.opacity_criterion, 0.95, 15, map_assembly::kStilesCrawfordRho, P::kRhoSd, P::kFadingThresholdMean,
+  h2_.emplace(options.opacity_criterion, 0.95, 15, P::kRhoMean, P::kRhoSd, P::kFadingThresholdMean,
               P::kFadingThresholdSd, ulm);
 }
 

@@ -32,20 +32,28 @@ namespace catra {
 // Population values the likelihood assumes (eye-model.md 6; cohort spreads,
 // studies/cohort.cpp). The person's fading threshold theta is inferred (a
 // latent dimension of every field and a grid axis of the uniform-lens
-// hypotheses) with the cohort's N(0.3, 0.05^2) as its prior: it is what ties
-// a scan answer to an absolute attenuation, and a person two SDs from the
-// mean otherwise moves a uniform cataract's level by several posterior SDs.
+// hypotheses): it is what ties a scan answer to an absolute attenuation, and
+// a person two SDs from the mean otherwise moves a uniform cataract's level
+// by several posterior SDs. Its prior is N(0.3, 0.075^2), 1.5 times the
+// cohort's spread (issue 26: with the cohort's own 0.05 a uniform cataract
+// seen by a person of threshold 0.42 was declared clear at P = 0.02, the
+// model sure of what the answers cannot tell; the evaluation cohorts draw
+// people with 1.5 times the spread). The Stiles-Crawford rho likewise: prior
+// N(0.06, 0.024^2), whose +-2.5 SD grid of the uniform-lens hypotheses spans
+// [0, 0.12], so that a camera (rho = 0) and a person of rho 0.1 can be
+// fitted (with the cohort's N(0.05, 0.01^2) a camera ran healthy e1 to the
+// 3,200-answer cap, H0's rho pinned at the grid's edge).
 // The fading SD and the Weber fraction keep their population values with
 // their person-to-person CV of 0.3 folded in (they scale the likelihood's
 // noise, not its centre).
 struct BayesPopulation {
   static constexpr double kLapse = 0.04;
   static constexpr double kFadingThresholdMean = 0.3;
-  static constexpr double kFadingThresholdSd = 0.05;
+  static constexpr double kFadingThresholdSd = 0.075;
   static double fading_sd() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
   static double weber() { return 0.08 * std::sqrt(1.0 + 0.3 * 0.3); }
-  // rho's mean is map_assembly::kStilesCrawfordRho.
-  static constexpr double kRhoSd = 0.01;
+  static constexpr double kRhoMean = 0.06;
+  static constexpr double kRhoSd = 0.024;
 };
 
 // The lattice of latent nodes: cells with i and j multiples of `stride`.

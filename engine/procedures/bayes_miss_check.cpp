@@ -1,13 +1,18 @@
 #include "engine/procedures/bayes_miss_check.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "engine/core/rng.h"
 
 namespace catra {
 
-MissCheck::MissCheck(const NodeLattice& lattice, std::uint64_t seed) {
+MissCheck::MissCheck(const NodeLattice& lattice, std::uint64_t seed, double min_opacity_mm2, double pitch_mm)
+    // To the nearest node (a 0.1 mm^2 disc covers the centres of about 5.2
+    // of the phone's 0.019 mm^2 cells: 5 nodes), at least one (the dual LCD's
+    // cells are 0.33 mm^2).
+    : min_nodes_(std::max(1.0, std::round(min_opacity_mm2 / (lattice.cells_per_node * pitch_mm * pitch_mm)))) {
   int inside = 0;
   for (int n = 0; n < lattice.size(); ++n) inside += lattice.inside[n];
   // The same draws all session long (common random numbers: p_missed moves
@@ -28,13 +33,19 @@ MissCheck::MissCheck(const NodeLattice& lattice, std::uint64_t seed) {
 Exceedance MissCheck::run(const BayesLensModel& model, const std::vector<bool>& called_opaque) const {
   const int M = model.lattice().size();
   const auto& fields = model.fields();
+  std::vector<double> w = model.field_weights();
+  double kept = 0.0;
+  for (double& x : w) kept += (x = x < 1e-4 ? 0.0 : x);
   Exceedance e;
   e.miss_risk.assign(M, 0.0);
-  for (const auto& g : fields) {
-    const Exceedance one = run_one(model, g, called_opaque);
-    e.p_exists += one.p_exists / fields.size();
-    e.p_missed += one.p_missed / fields.size();
-    for (int n = 0; n < M; ++n) e.miss_risk[n] += one.miss_risk[n] / fields.size();
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    if (w[k] == 0.0) continue;
+    const double wk = w[k] / kept;
+    const Exceedance one = run_one(model, fields[k], called_opaque);
+    e.p_exists += wk * one.p_exists;
+    e.p_large += wk * one.p_large;
+    e.p_missed += wk * one.p_missed;
+    for (int n = 0; n < M; ++n) e.miss_risk[n] += wk * one.miss_risk[n];
   }
   return e;
 }
@@ -73,10 +84,10 @@ Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::Gaussi
   } else {
     cov.diagonal().array() += 1e-9;
     ws_.llt.compute(cov);
-    if (ws_.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(L.size(), 0.0)};
+    if (ws_.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, 1.0, std::vector<double>(L.size(), 0.0)};
     ws_.draws.noalias() = ws_.llt.matrixL() * normals_;  // one triangular matrix product for all draws
   }
-  int hits = 0, missed = 0;
+  int hits = 0, large = 0, missed = 0;
   std::vector<double> risk(L.size(), 0.0);
   std::vector<int> label(L.size()), stack, component;
   std::vector<double> draw(k);
@@ -90,10 +101,10 @@ Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::Gaussi
     // Flood fill the excursions above the criterion over the inside nodes.
     std::fill(label.begin(), label.end(), 0);
     for (int a = 0; a < k; ++a) label[in[a]] = draw[a] >= f_crit && L.reachable[in[a]] ? -1 : 0;
-    bool any_missed = false;
+    bool any_missed = false, any_large = false;
     for (int a = 0; a < k; ++a) {
       if (label[in[a]] != -1) continue;
-      double cells = 0.0;
+      double nodes = 0.0;
       bool found = false;
       stack.assign(1, in[a]);
       component.clear();
@@ -102,20 +113,24 @@ Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::Gaussi
         const int n = stack.back();
         stack.pop_back();
         component.push_back(n);
-        cells += L.cells_per_node;
+        nodes += 1.0;
         found = found || called_opaque[n];
         for (int nb : L.neighbours[n]) {
           if (label[nb] == -1) label[nb] = 1, stack.push_back(nb);
         }
       }
-      if (!found && cells >= kMinOpacityCells) {
+      if (nodes < min_nodes_) continue;
+      any_large = true;
+      if (!found) {
         any_missed = true;
         for (int n : component) risk[n] += 1.0 / kDraws;
       }
     }
     missed += any_missed;
+    large += any_large;
   }
-  return Exceedance{static_cast<double>(hits) / kDraws, static_cast<double>(missed) / kDraws, std::move(risk)};
+  return Exceedance{static_cast<double>(hits) / kDraws, static_cast<double>(large) / kDraws,
+                    static_cast<double>(missed) / kDraws, std::move(risk)};
 }
 
 }  // namespace catra

@@ -1,22 +1,27 @@
-// Strategy bayes's "nothing left unfound" check (bayes_strategy.h): two
-// probabilities under H1 from the same 256 draws of each field's belief over
+// Strategy bayes's "nothing left unfound" check (bayes_strategy.h): three
+// probabilities under H1 from the same 512 draws of each field's belief over
 // the nodes inside the pupil (Cholesky; the same standard normals, drawn once
 // from the session's seed, at every check: common random numbers, so
 // deterministic, and P(missed) moves with the answers and not with the draws,
-// which the stall rule reads):
-//  - p_exists: some node has a >= criterion (cataract_present under H1);
-//  - p_missed: the draw has an opacity (a 4-connected set of nodes above the
-//    criterion) of at least kMinOpacityCells cells none of whose nodes the
-//    maps call opaque (`called_opaque`), i.e. the maps would leave a
-//    cohort-sized opacity unfound: the issue's miss rate, per draw. An opacity
+// which the stall rule reads). An "opacity" of a draw is a 4-connected set of
+// reachable nodes (NodeLattice::reachable: the rim no beam reaches is not
+// asked about) above the criterion, its area the nodes' cells times pitch^2:
+//  - p_exists: some inside node has a >= criterion (the single-node reading,
+//    kept for the trace and the tests);
+//  - p_large: the draw has an opacity of at least `min_opacity_mm2`: what
+//    "cataract present" means under H1 (issue 26: the promise is made in
+//    square millimetres, default 0.1, BayesOptions::min_opacity_mm2);
+//  - p_missed: the draw has such an opacity none of whose nodes the maps call
+//    opaque (`called_opaque`): the maps would leave it unfound. An opacity
 //    the maps found but whose edge is uncertain is not a miss.
 //  - miss_risk: per node, the share of draws in which it lies in such an
 //    unfound opacity (where the planner should look next).
-// Averaged over the length scales with equal weight, not by their evidence:
-// a short-range field keeps doubt where no beam has been, which the smooth
-// field of highest evidence forgets (measured: a healthy verdict weighted by
-// evidence missed the thin peripheral spokes of e3-cortical after 72
-// answers). The price is longer healthy sessions.
+// The length scales are averaged by their evidence (field_weights; those
+// under 1e-4 are skipped, the rest renormalised). They were averaged with
+// equal weight while a clear verdict could rest on the smooth field's
+// correlation alone (e3-cortical's thin spokes missed after 72 answers); a
+// clear verdict now also needs the covering of bayes_covering.h, so the
+// verdict no longer leans on which field believes a place clear unprobed.
 #pragma once
 
 #include <cstdint>
@@ -28,29 +33,29 @@
 
 namespace catra {
 
-// The smallest opacity the rule protects, in cells: the issue's miss-rate
-// definition (connected opaque regions of 3 cells or more; on the phone
-// 0.06 mm^2, a 0.25 mm spot).
-inline constexpr double kMinOpacityCells = 3.0;
-
 struct Exceedance {
-  double p_exists = 0.0, p_missed = 0.0;
+  double p_exists = 0.0, p_large = 0.0, p_missed = 0.0;
   std::vector<double> miss_risk;
 };
 
 class MissCheck {
  public:
-  // The normals for the lattice's inside nodes, from the session's seed.
-  MissCheck(const NodeLattice& lattice, std::uint64_t seed);
+  // The normals for the lattice's inside nodes, from the session's seed; an
+  // opacity counts from `min_opacity_mm2` (a lattice node stands for
+  // cells_per_node cells of pitch_mm^2).
+  MissCheck(const NodeLattice& lattice, std::uint64_t seed, double min_opacity_mm2, double pitch_mm);
 
-  // Over the H1 fields of `model`, averaged with equal weight.
+  // Over the H1 fields of `model`, averaged by their evidence.
   Exceedance run(const BayesLensModel& model, const std::vector<bool>& called_opaque) const;
+  // The smallest opacity counted, in lattice nodes.
+  double min_nodes() const { return min_nodes_; }
 
  private:
   Exceedance run_one(const BayesLensModel& model, const planner::GaussianField& g,
                      const std::vector<bool>& called_opaque) const;
 
-  Eigen::MatrixXd normals_;   // one row per inside node, 256 draws
+  double min_nodes_ = 1.0;
+  Eigen::MatrixXd normals_;   // one row per inside node, 512 draws
   Eigen::MatrixXf normals_f_; // the same in single precision
   // The matrices, kept from check to check: a fresh 3.6 MB matrix is fresh
   // pages from the system, and faulting them in cost more than the Cholesky

@@ -18,10 +18,12 @@
 #include "engine/core/rng.h"
 #include "engine/optics/geometry.h"
 #include "engine/procedures/bayes_candidates.h"
+#include "engine/procedures/bayes_covering.h"
 #include "engine/procedures/bayes_lens_model.h"
 #include "engine/procedures/map_assembly.h"
 #include "engine/procedures/bayes_miss_check.h"
 #include "engine/procedures/bayes_stopping.h"
+#include "engine/procedures/information_bound.h"
 #include "planner/acquisition/look_ahead.h"
 
 namespace catra {
@@ -39,8 +41,14 @@ constexpr double kResponseTimeS = 1.2;
 // SD to a third).
 constexpr double kQuestShrink = 0.3;
 // The miss check runs every this many field answers (it costs a Cholesky of
-// each field).
+// each field of weight), and every kMissCheckNearEvery when the last one was
+// near a verdict (issue 26: "the check near the threshold every few answers,
+// not every 25").
 constexpr int kMissCheckEvery = 25;
+constexpr int kMissCheckNearEvery = 5;
+// A covering match is asked again at a cell whose answers do not yet say
+// clear, up to this many times; then the scored questions decide.
+constexpr int kMaxCoveringMatches = 4;
 
 // What a candidate question measures.
 enum class Measures { kField, kPsf, kContrastCell, kContrastC0 };
@@ -59,6 +67,8 @@ struct BayesModel::Impl {
   const MeasurementMethod* quest = nullptr;
   BayesLensModel model;
   MissCheck miss;
+  Covering covering;
+  bool checked_covered = false;        // a miss check ran with the covering complete
 
   // PSF and contrast (dual LCD).
   std::map<Cell, std::unique_ptr<PsfMeasure>> psf;
@@ -87,17 +97,22 @@ struct BayesModel::Impl {
   int best_p_missed_at = 0;
 
   Impl(const Prototype& p, const SessionOptions& o, Estimate pupil, const MeasurementMethod& q)
-      : proto(p), opts(o), quest(&q), model(p, o, pupil), miss(model.lattice(), o.seed) {}
+      : proto(p),
+        opts(o),
+        quest(&q),
+        model(p, o, pupil),
+        miss(model.lattice(), o.seed, o.bayes.min_opacity_mm2, model.pitch_mm()),
+        covering(model, o.bayes.min_opacity_mm2) {}
 
   bool wants(MapKind k) const { return opts.maps.count(k) > 0; }
   bool fresh() const { return exceedance_at >= 0 && exceedance_at == model.field_answers(); }
 
-  // p_exists does not depend on which nodes are called opaque, and the draws
+  // p_large does not depend on which nodes are called opaque, and the draws
   // use the same normals at every check: when plan() has just run the check
   // on these fields, its value is this one exactly.
-  double p_exists_h1() const {
-    if (fresh()) return exceedance_now.p_exists;
-    return miss.run(model, std::vector<bool>(model.lattice().size(), true)).p_exists;
+  double p_large_h1() const {
+    if (fresh()) return exceedance_now.p_large;
+    return miss.run(model, std::vector<bool>(model.lattice().size(), true)).p_large;
   }
 
   // The implicit catch trials (Reliability, map_set.h).
@@ -132,24 +147,14 @@ BayesModel::BayesModel(const Prototype& prototype, const SessionOptions& options
 BayesModel::~BayesModel() = default;
 
 double BayesModel::p_cataract() const {
-  // P(cataract_present) = P(H1) P(some cell inside the pupil opaque | H1),
-  // the second by Monte Carlo over the H1 field (fixed seed: deterministic).
-  // P(some cell opaque | H1) is at least the largest single cell's
-  // P(opaque) (the length scales averaged by evidence, as the stopping rules
-  // read it): the larger of the two is reported, so that the reported P and
-  // the outcome agree with the rule that stopped the session (measured on
-  // the retired screening evaluation, seed 1013: 11 of the 55 screenings
-  // that stopped "present" on the single-cell bound then reported "refer"
-  // from the equal-weight Monte Carlo alone).
+  // P(cataract_present) = P(H2) + P(H1) P(an opacity of at least
+  // min_opacity_mm2 at the criterion within reach | H1), the second by Monte
+  // Carlo over the H1 fields (bayes_miss_check.h; fixed seed:
+  // deterministic): the value the verdicts read, so that the reported P and
+  // the outcome agree with the rule that stopped the session.
   const Impl& m = *impl_;
   const auto pr = m.model.hypothesis_probabilities();
-  const auto st = m.model.node_stats_averaged();
-  const NodeLattice& L = m.model.lattice();
-  double p_max = 0.0;
-  for (int n = 0; n < L.size(); ++n) {
-    if (L.inside[n]) p_max = std::max(p_max, st.p[n]);
-  }
-  return std::clamp(pr.h2 + pr.h1 * std::max(m.p_exists_h1(), p_max), 0.0, 1.0);
+  return std::clamp(pr.h2 + pr.h1 * m.p_large_h1(), 0.0, 1.0);
 }
 
 void BayesModel::set_offset_sd_mm(double sd_mm) { impl_->model.set_offset_sd_mm(sd_mm); }
@@ -160,6 +165,7 @@ void BayesModel::tell(const Trial& trial) {
   const Response& r = trial.response;
   if (s.task == Task::kScan || s.task == Task::kBrightness) {
     const double p_yes = m.model.tell(s, r.yes);
+    m.covering.tell(s);
     if (s.catch_trial) {
       // Which kind: beyond the pupil's edge (mostly outside it: expected
       // "faded") or at a clear cell (expected "clear").
@@ -235,7 +241,7 @@ void BayesModel::Impl::measurement_candidates(const NodeStats& st, double pi1, d
                                               Candidate& best) {
   const bool want_psf = wants(MapKind::kPsf) && !opts.screen;
   const bool want_contrast = wants(MapKind::kContrast) && !opts.screen;
-  if (!want_psf && !want_contrast) return;
+  if ((!want_psf && !want_contrast) || refs.empty()) return;
   const BayesOptions& b = opts.bayes;
   const NodeLattice& L = model.lattice();
   const Cell clear = refs.front().second;
@@ -338,12 +344,27 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
       ++n_opaque;
     }
   }
+  const double covered_share = m.covering.covered_share(st);
+  stop.covered_share = covered_share;
   // The miss check every kMissCheckEvery answers (the time to choose a
-  // question is a goal: p95 stays clear of it).
-  if (model.field_answers() % kMissCheckEvery == 0 && m.exceedance_at != model.field_answers()) {
-    m.run_miss_check(called_opaque, pi1, pi2, sp);
+  // question is a goal: p95 stays clear of it), every kMissCheckNearEvery
+  // near a verdict (the last check's P(cataract_present) within 0.15 of
+  // "clear" with the lens covered, or, screening, past 0.8, or a single
+  // node already opaque at 90%), and once when the covering completes.
+  const int answers = model.field_answers();
+  bool check = answers % kMissCheckEvery == 0;
+  const bool covered = covered_share >= kMinCoveredShare;
+  if (m.exceedance_at >= 0 && answers % kMissCheckNearEvery == 0) {
+    const double p = pi2 + pi1 * m.exceedance_now.p_large;
+    check = check || (covered && p <= 0.15) || (m.opts.screen && (p >= 0.8 || pi2 + pi1 * stop.p_max >= 0.9));
   }
-  if (m.fresh()) stop.p_exists_now = m.exceedance_now.p_exists;
+  check = check || (covered && !m.checked_covered);
+  if (check && m.exceedance_at != answers) {
+    m.run_miss_check(called_opaque, pi1, pi2, sp);
+    m.checked_covered = m.checked_covered || covered;
+  }
+  if (m.exceedance_at >= 0) stop.p_large = m.exceedance_now.p_large;
+  stop.p_large_fresh = m.fresh();
   stop.miss_checked = m.exceedance_at >= 0;
   stop.p_missed = m.p_missed;
   stop.answers_since_p_missed_fell = model.field_answers() - m.best_p_missed_at;
@@ -352,7 +373,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     return std::nullopt;
   }
 
-  const auto refs = reference_cells(model, st);
+  const auto refs = reference_cells(model, st, m.covering);
 
   // --- A catch trial when one is due (BayesOptions::catch_every) ---
   if (b.catch_every > 0 && model.field_answers() % b.catch_every == b.catch_every - 1) {
@@ -361,7 +382,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     s.task = Task::kScan;
     s.catch_trial = true;
     s.dwell_s = m.opts.scan_dwell_s;
-    if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0) {
+    if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0 && !refs.empty()) {
       s.cell = refs.front().second;  // the most trusted clear cell
     } else {
       // Beyond the edge: three pupil SDs, two beam radii and a cell past the
@@ -372,6 +393,49 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
       s.cell = pixel_from_lens(m.proto, R * glm::dvec2(std::cos(angle), std::sin(angle)));
     }
     return s;
+  }
+
+  // --- The covering (bayes_covering.h), while the eye looks healthy ---
+  // No cell called opaque and no uniform cataract believed: every point of
+  // the reachable disc gets a criterion-level match of a beam within the
+  // smallest opacity's radius before the scored questions resume (measured
+  // on the tuning cohort as issue 26 reports: the scored questions alone
+  // probed 32-59% of the disc at a clear verdict, 148 of 150 scans within
+  // 0.5 mm of the centre). The greedy order: the test cell that covers the
+  // most uncovered cells, the nearest the centre among equals (so the
+  // covering grows outwards from the references, at radii like theirs,
+  // where the Stiles-Crawford rho matters least). Before any reference, a
+  // scan of the central test cell not yet probed.
+  if (want_opacity && covered_share < kMinCoveredShare && n_opaque == 0 && pi2 < 0.5) {
+    std::optional<Cell> target;
+    if (refs.empty()) {
+      double best_r = std::numeric_limits<double>::infinity();
+      for (const Cell& t : L.tests) {
+        const double r = glm::length(model.xy(t));
+        if (!m.covering.probed(t) && r < best_r) best_r = r, target = t;
+      }
+      if (target) {
+        Stimulus s;
+        s.task = Task::kScan;
+        s.cell = *target;
+        s.dwell_s = m.opts.scan_dwell_s;
+        return s;
+      }
+    } else {
+      const std::vector<bool> cov = m.covering.covered(st);
+      int best_new = 0;
+      double best_r = std::numeric_limits<double>::infinity();
+      for (const Cell& t : L.tests) {
+        if (m.covering.matches(t) >= kMaxCoveringMatches) continue;
+        const int k = m.covering.new_cover(t, cov);
+        const double r = glm::length(model.xy(t));
+        if (k > best_new || (k == best_new && k > 0 && r < best_r)) best_new = k, best_r = r, target = t;
+      }
+      if (target && best_new > 0 && !(refs.size() == 1 && refs.front().second == *target)) {
+        m.last_measures = Measures::kField;
+        return covering_question(model, g, refs, *target);
+      }
+    }
   }
 
   // --- Node weights of the look-ahead (bayes_strategy.h) ---
@@ -547,6 +611,17 @@ void BayesModel::fill(MapSet& out) const {
   if (opaque > 0) out.summary.opacity_centroid_mm = sum / static_cast<double>(opaque);
   out.summary.cataract_p = p_cataract();
   out.summary.cataract_decision = out.summary.cataract_p >= 0.5;
+  // What the verdict rests on (issue 26): how much of the reachable lens was
+  // looked at, and against the information bound of this pupil (at its
+  // estimated radius, the standard observer's lapse and Weber fraction).
+  out.summary.covered_share = m.covering.covered_share(model.node_stats_averaged());
+  InformationBoundModel bound;
+  bound.criterion = m.opts.opacity_criterion;
+  bound.min_opacity_mm2 = m.opts.bayes.min_opacity_mm2;
+  out.summary.information_bound_answers = healthy_clear_bound_answers(model.pupil_radius_mm().mean, bound);
+  if (std::string(cataract_outcome_for(out.summary.cataract_p)) == "clear" && model.field_answers() > 0) {
+    out.summary.efficiency = *out.summary.information_bound_answers / model.field_answers();
+  }
   if (!out.cells.empty() && opaque * 2 > static_cast<int>(out.cells.size())) {
     out.summary.warnings.push_back(
         "no clear reference region: " + std::to_string(100 * opaque / out.cells.size()) +

@@ -4,23 +4,17 @@
 
 namespace catra {
 
-double BayesStopState::p_cataract() const {
-  // P(some node opaque | H1) lies between the largest node's P and 1; the
-  // Monte Carlo value is needed only when that bound does not decide.
-  const double bound = pi2 + pi1 * p_max;
-  if (pi1 + pi2 >= 0.95 && bound < 0.95 && p_exists_now) return pi2 + pi1 * *p_exists_now;
-  return bound;
-}
+double BayesStopState::p_cataract() const { return pi2 + pi1 * (p_large ? *p_large : p_max); }
 
 bool decided_clear(const BayesStopState& s) {
+  // No verdict about an unprobed place (issue 26): before the covering, not
+  // even H0's evidence clears the eye, since it rests on the beams probed.
+  if (s.covered_share < kMinCoveredShare) return false;
   if (s.pi1 + s.pi2 <= 0.05) return true;
-  // Once the field itself looks clear, the Monte Carlo P(some cell opaque |
-  // H1) decides.
-  return s.pi2 + s.pi1 * s.p_max < 0.05 && s.e_opaque < 3.0 && s.p_exists_now &&
-         s.pi2 + s.pi1 * *s.p_exists_now <= 0.05;
+  return s.p_large_fresh && s.p_cataract() <= 0.05;
 }
 
-bool decided_present(const BayesStopState& s) { return s.screen && s.p_cataract() >= 0.95; }
+bool decided_present(const BayesStopState& s) { return s.screen && s.p_large_fresh && s.p_cataract() >= 0.95; }
 
 bool response_cap(const BayesStopState& s) { return s.field_answers >= kMaxFieldResponses; }
 

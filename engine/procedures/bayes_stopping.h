@@ -21,6 +21,9 @@ namespace catra {
 // A session ends "done" only when P(an opacity lies where the maps say
 // clear) is below this.
 inline constexpr double kMaxMissProbability = 0.05;
+// "Clear" needs this share of the reachable disc covered by probed beams
+// whose answers say clear (bayes_covering.h).
+inline constexpr double kMinCoveredShare = 0.95;
 // Once an opacity is believed present, nothing is worth asking below one
 // cell's worth of uncertainty every 50 s of the person's time.
 inline constexpr double kMinScorePerSDecided = 0.02;
@@ -35,12 +38,18 @@ struct BayesStopState {
   // P(H0), P(H1), P(H2).
   double pi0 = 0.0, pi1 = 0.0, pi2 = 0.0;
   // The largest single node's P(opaque | H1) inside the pupil (the length
-  // scales averaged by evidence), and the expected number of opaque cells.
+  // scales averaged by evidence), and the expected number of opaque cells
+  // (the trace and the map targets read them).
   double p_max = 0.0;
   double e_opaque = 0.0;
-  // The Monte Carlo P(some node opaque | H1), when the miss check ran at
-  // this very answer.
-  std::optional<double> p_exists_now;
+  // The Monte Carlo P(an opacity of at least min_opacity_mm2 within reach |
+  // H1) at the last miss check, and whether that check ran at this very
+  // answer: the verdicts are taken only on a fresh one.
+  std::optional<double> p_large;
+  bool p_large_fresh = false;
+  // The share of the reachable disc covered by probed beams whose answers
+  // say clear (bayes_covering.h).
+  double covered_share = 0.0;
   // The miss check: whether it has run, its last P(missed), and how many
   // answers ago P(missed) last fell by a fifth.
   bool miss_checked = false;
@@ -50,8 +59,9 @@ struct BayesStopState {
   bool targets_met = false;
   double best_score = 0.0;
 
-  // P(cataract_present) = pi2 + pi1 P(some node opaque | H1): the single-node
-  // lower bound, or the Monte Carlo value where the bound does not decide.
+  // P(cataract_present) = pi2 + pi1 P(an opacity of min_opacity_mm2 within
+  // reach | H1), from the last miss check (before any: the single-node
+  // P, an upper bound's stand-in that decides nothing).
   double p_cataract() const;
   // The miss rule holds the session open.
   bool miss_blocks() const { return !miss_checked || p_missed > kMaxMissProbability; }
@@ -64,9 +74,11 @@ struct BayesStopRule {
   const char* reason_when_screening;  // nullptr: the same
 };
 
-// No opacity believed at 95% (a healthy eye; in screening "clear").
+// No opacity of min_opacity_mm2 within reach at 95%, on a fresh miss
+// check, with the reachable disc covered (a healthy eye; in screening
+// "clear").
 bool decided_clear(const BayesStopState& s);
-// Screening: cataract_present at 95%.
+// Screening: cataract_present at 95%, on a fresh miss check.
 bool decided_present(const BayesStopState& s);
 bool response_cap(const BayesStopState& s);
 // P(missed) has not fallen by a fifth in kMissStallAnswers answers and

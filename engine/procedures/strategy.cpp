@@ -123,6 +123,9 @@ Status BayesOptions::validate(const OptionNamer& field_name) const {
     return Error{field_name("catch_every") + ": must be 0 (no catch trials) or at least 2 (got " + std::to_string(catch_every) +
                  ")"};
   }
+  if (!(min_opacity_mm2 > 0.0 && min_opacity_mm2 <= 10.0)) {
+    return Error{field_name("min_opacity_mm2") + ": must be in (0, 10] mm^2 (got " + format_number(min_opacity_mm2) + ")"};
+  }
   return {};
 }
 

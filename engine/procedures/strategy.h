@@ -70,8 +70,13 @@ struct BayesOptions {
   // (their likelihoods are exact), and their failures are the person's
   // reliability indices in maps.json.
   int catch_every = 0;
+  // The smallest opacity a verdict protects, in mm^2 (issue 26): "clear"
+  // means no opacity of this area at the criterion within the reachable lens
+  // at 95%, and the miss rule looks for unfound opacities from this size.
+  double min_opacity_mm2 = 0.1;
 
-  // Targets in (0, 1), catch_every >= 0 (or 1 would ask nothing else: >= 2);
+  // Targets in (0, 1), catch_every >= 0 (or 1 would ask nothing else: >= 2),
+  // min_opacity_mm2 in (0, 10];
   // the message names the field as `name` does.
   Status validate(const OptionNamer& name = command_line_flag) const;
 };

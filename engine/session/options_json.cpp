@@ -24,6 +24,7 @@ nlohmann::ordered_json options_to_json(const SessionOptions& o) {
                   {"psf_beta", b.target_beta_sd}, {"psf_log_sigma", b.target_log_sigma_sd},
                   {"contrast", b.target_contrast_sd}};
   if (b.catch_every > 0) j["catch_every"] = b.catch_every;  // absent: none (and in logs before catch trials)
+  j["min_opacity_mm2"] = b.min_opacity_mm2;
   return j;
 }
 
@@ -66,6 +67,7 @@ Result<SessionOptions> options_from_json(const nlohmann::json& j) try {
     o.bayes.target_contrast_sd = t.at("contrast").get<double>();
   }
   o.bayes.catch_every = j.value("catch_every", 0);
+  o.bayes.min_opacity_mm2 = j.value("min_opacity_mm2", 0.1);  // logs before issue 26: the default
   // Named as the log's options name them.
   if (Status s = o.bayes.validate([](const std::string& field) { return "session log: options: `" + field + "`"; }); !s.ok()) {
     return s.error();
