@@ -12,7 +12,7 @@ std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model
                                                      const Covering& covering) {
   std::vector<std::pair<double, Cell>> refs;
   for (const Cell& c : model.lattice().tests) {
-    if (!covering.probed_clear(c, st)) continue;
+    if (!covering.probed_clear(c, st, kReferenceBelief)) continue;
     const int n = model.lattice().index.at(c);
     refs.emplace_back(st.ea[n] + 2.0 * std::sqrt(st.va[n]), c);
   }

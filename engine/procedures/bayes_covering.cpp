@@ -38,12 +38,12 @@ void Covering::tell(const Stimulus& s) {
   }
 }
 
-bool Covering::probed_clear(Cell c, const NodeStats& st) const {
+bool Covering::probed_clear(Cell c, const NodeStats& st, double belief) const {
   if (!probed(c)) return false;
   const NodeLattice& L = model_->lattice();
   auto it = L.index.find(c);
   if (it == L.index.end()) return false;  // not a node: never a test cell
-  return st.p[it->second] <= kClearBelief;
+  return st.p[it->second] <= belief;
 }
 
 const std::vector<int>& Covering::near(Cell c) const {

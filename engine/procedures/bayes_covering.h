@@ -10,7 +10,7 @@
 //
 //  - which cells may serve as a reference: a cell probed itself (a scan or a
 //    brightness match at it) whose node the posterior believes clear
-//    (P(a >= criterion | H1) <= kClearBelief);
+//    (P(a >= criterion | H1) <= kReferenceBelief);
 //  - the covering: a point of the reachable disc is covered when it lies
 //    within the criterion radius r = sqrt(min_opacity_mm2 / pi) (0.178 mm for
 //    0.1 mm^2) of the centre of a beam that took part in a brightness match
@@ -37,10 +37,15 @@
 
 namespace catra {
 
-// A probed node counts as clear (for the covering and as a reference) when
-// the posterior puts P(a >= criterion | H1) at most this (the length scales
-// averaged by evidence).
+// A probed node counts as clear for the covering when the posterior puts
+// P(a >= criterion | H1) at most this (the length scales averaged by
+// evidence), and may serve as a reference at most kReferenceBelief (the
+// references are then ranked by their upper bound of attenuation,
+// bayes_candidates.h; measured: at 0.05 a person who answers at random 40%
+// of the time left no probed cell that clear for hundreds of answers, and
+// with no reference no match could be asked).
 inline constexpr double kClearBelief = 0.05;
+inline constexpr double kReferenceBelief = 0.2;
 
 class Covering {
  public:
@@ -58,8 +63,9 @@ class Covering {
     auto it = probes_.find(c);
     return it == probes_.end() ? 0 : it->second.matches;
   }
-  // Probed, and believed clear under `averaged` (node stats over H1).
-  bool probed_clear(Cell c, const NodeStats& averaged) const;
+  // Probed, and believed clear under `averaged` (node stats over H1) to
+  // `belief` (kClearBelief: the covering's reading).
+  bool probed_clear(Cell c, const NodeStats& averaged, double belief = kClearBelief) const;
 
   // The share of the reachable disc's cells covered under `averaged`.
   double covered_share(const NodeStats& averaged) const;

@@ -382,8 +382,17 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     s.task = Task::kScan;
     s.catch_trial = true;
     s.dwell_s = m.opts.scan_dwell_s;
-    if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0 && !refs.empty()) {
-      s.cell = refs.front().second;  // the most trusted clear cell
+    if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0) {
+      // The most trusted clear cell: the best reference, or before there is
+      // one the test cell of lowest upper bound (a catch's likelihood is
+      // exact, told like any answer: it needs no reference).
+      double best_upper = std::numeric_limits<double>::infinity();
+      for (const Cell& t : L.tests) {
+        const int n = L.index.at(t);
+        const double upper = st.ea[n] + 2.0 * std::sqrt(st.va[n]);
+        if (upper < best_upper) best_upper = upper, s.cell = t;
+      }
+      if (!refs.empty()) s.cell = refs.front().second;
     } else {
       // Beyond the edge: three pupil SDs, two beam radii and a cell past the
       // estimated radius, at a new angle each time (the golden angle).

@@ -22,42 +22,58 @@ BayesStopState present() {
   BayesStopState s = undecided();
   s.pi0 = 0.0, s.pi1 = 0.98, s.pi2 = 0.02;
   s.p_max = 0.99;
+  s.p_large = 0.99;
   s.miss_checked = true;
   s.p_missed = 0.01;
   return s;
 }
 
-TEST(BayesStopping, ClearNeedsTheHypothesesOrTheMonteCarlo) {
+TEST(BayesStopping, ClearNeedsTheCoveringAndTheHypothesesOrAFreshMonteCarlo) {
   BayesStopState s = undecided();
+  s.covered_share = 1.0;
   EXPECT_FALSE(decided_clear(s));
   s.pi0 = 0.96, s.pi1 = 0.035, s.pi2 = 0.005;
   EXPECT_TRUE(decided_clear(s));  // pi1 + pi2 <= 0.05
-  // H1 still likely, but its field clear: the Monte Carlo at this answer decides.
-  s = undecided();
-  s.pi0 = 0.0, s.pi1 = 0.99, s.pi2 = 0.0;
-  s.p_max = 0.03;
-  s.e_opaque = 1.0;
-  EXPECT_FALSE(decided_clear(s));  // no Monte Carlo at this answer
-  s.p_exists_now = 0.04;
-  EXPECT_TRUE(decided_clear(s));
-  s.p_exists_now = 0.2;
+  s.covered_share = kMinCoveredShare - 0.001;  // not looked everywhere: no verdict
   EXPECT_FALSE(decided_clear(s));
-  s.p_exists_now = 0.04;
-  s.e_opaque = 3.0;  // three opaque cells expected: not clear
+  // H1 still likely, but no opacity of the protected size in its fields: the
+  // Monte Carlo at this answer decides.
+  s = undecided();
+  s.covered_share = kMinCoveredShare;
+  s.pi0 = 0.0, s.pi1 = 0.99, s.pi2 = 0.0;
+  s.p_large = 0.04;
+  EXPECT_FALSE(decided_clear(s));  // the Monte Carlo is from an earlier answer
+  s.p_large_fresh = true;
+  EXPECT_TRUE(decided_clear(s));
+  s.p_large = 0.2;
+  EXPECT_FALSE(decided_clear(s));
+  // A single node believed opaque (p_max) is under the protected area: it
+  // does not hold the verdict back.
+  s.p_large = 0.04;
+  s.p_max = 0.6;
+  EXPECT_TRUE(decided_clear(s));
+  s.pi2 = 0.02, s.pi1 = 0.97;  // 0.02 + 0.97 * 0.04 > 0.05
   EXPECT_FALSE(decided_clear(s));
 }
 
-TEST(BayesStopping, PresentOnlyWhenScreeningAndAt95Percent) {
+TEST(BayesStopping, PresentOnlyWhenScreeningAt95PercentOnAFreshMonteCarlo) {
   BayesStopState s = present();
+  s.p_large = 0.99;
+  s.p_large_fresh = true;
   EXPECT_FALSE(decided_present(s));  // not screening
   s.screen = true;
   EXPECT_TRUE(decided_present(s));
   EXPECT_NEAR(s.p_cataract(), 0.02 + 0.98 * 0.99, 1e-12);
-  // The single-node bound below 95%: the Monte Carlo, when fresh, decides.
-  s.p_max = 0.5;
+  s.p_large_fresh = false;
   EXPECT_FALSE(decided_present(s));
-  s.p_exists_now = 0.99;
-  EXPECT_TRUE(decided_present(s));
+  s.p_large_fresh = true;
+  s.p_large = 0.9;  // 0.02 + 0.98 * 0.9 < 0.95
+  EXPECT_FALSE(decided_present(s));
+  // Before any Monte Carlo, P reads the single node's P and decides nothing.
+  s.p_large.reset();
+  s.p_large_fresh = false;
+  EXPECT_NEAR(s.p_cataract(), 0.02 + 0.98 * 0.99, 1e-12);
+  EXPECT_FALSE(decided_present(s));
 }
 
 TEST(BayesStopping, DoneNeedsNothingLeftUnfound) {
@@ -102,13 +118,16 @@ TEST(BayesStopping, TheFirstRuleThatHoldsNamesTheReason) {
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "response cap");
   // Clear comes before the cap, and says so in screening's words there.
   s.pi0 = 0.99, s.pi1 = 0.01, s.pi2 = 0.0;
+  s.covered_share = 1.0;
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "no opacity at 95%");
   s.screen = true;
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "cataract_present decided: clear");
   s = present();
   s.screen = true;
+  s.p_large = 0.99, s.p_large_fresh = true;
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "cataract_present decided: present");
   s = present();
+  s.p_large = 0.99;
   s.targets_met = true;
   s.best_score = 0.0;
   EXPECT_EQ(first_stop(rules_after_scoring(), s), "targets met");

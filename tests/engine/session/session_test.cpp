@@ -111,13 +111,14 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   const std::string dir = test::temp_dir("session-resume");
   // Drift, fatigue and realignments: its session would run to ~4000 answers
   // (16 realignments); the first 300, which the limit keeps, hold fatigue,
-  // drift and two realignments (answers 132 and 283 at seed 1; until issue 27
-  // this was seed 21 with 600 answers, realigned at 297 and 422: the same
-  // events in half the answers, and every run of the test replays them). The
+  // drift and two realignments (answers 171 and 280 at seed 6; until issue 26
+  // this was seed 1, realigned at 132 and 283, and until issue 27 seed 21
+  // with 600 answers: the same events in half the answers, and every run of
+  // the test replays them). The
   // limit is part of the logged options, so the resumed runs stop there too.
   // scripts/crash_matrix.py kills every strategy on every prototype.
   const std::string eye = test::eye_path("e7-spots-tired");
-  auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 1 --max-responses 300 --out " + dir + "/full");
+  auto full = test::run_catra("screen --quiet --eye " + eye + " --seed 6 --max-responses 300 --out " + dir + "/full");
   ASSERT_EQ(full.exit_code, 0) << full.err;
   const json expected = deterministic_part(dir + "/full/maps.json");
   const int total = expected["responses"]["total"].get<int>();
@@ -126,7 +127,7 @@ TEST(Session, ResumeAfterSigkillEndsWithTheUninterruptedMaps) {
   // Kill a paced run twice at different points, resuming in between.
   const std::string killed = dir + "/killed";
   pid_t pid = spawn_catra(
-      {"screen", "--quiet", "--eye", eye, "--seed", "1", "--max-responses", "300", "--out", killed, "--pace-ms", "2"});
+      {"screen", "--quiet", "--eye", eye, "--seed", "6", "--max-responses", "300", "--out", killed, "--pace-ms", "2"});
   // Kill it once it has logged some answers (however loaded the machine is).
   for (int waited = 0; waited < 400; ++waited) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

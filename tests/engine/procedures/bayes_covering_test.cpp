@@ -1,0 +1,84 @@
+// Strategy bayes's covering (engine/procedures/bayes_covering.h): which
+// places a probed beam has looked at, exactly, on the phone's lattice.
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include "engine/procedures/bayes_covering.h"
+#include "engine/procedures/bayes_lens_model.h"
+
+namespace catra {
+namespace {
+
+struct Fixture {
+  Prototype proto = *builtin_prototype("phone");
+  SessionOptions options;
+  BayesLensModel model{proto, options, Estimate{1.0, 0.02}};
+  Covering covering{model, 0.1};
+
+  // Node stats with every node believed clear, but for `opaque`.
+  NodeStats believed(std::vector<Cell> opaque = {}) const {
+    NodeStats st;
+    st.p.assign(model.lattice().size(), 0.0);
+    for (const Cell& c : opaque) st.p[model.lattice().index.at(c)] = 0.5;
+    return st;
+  }
+  static Stimulus match(Cell test, Cell reference) {
+    Stimulus s;
+    s.task = Task::kBrightness;
+    s.cell = test;
+    s.reference_cell = reference;
+    return s;
+  }
+};
+
+TEST(BayesCovering, TheRadiusIsTheSmallestOpacitysAndTheSamplesAreReachable) {
+  Fixture f;
+  EXPECT_NEAR(f.covering.radius_mm(), std::sqrt(0.1 / M_PI), 1e-12);  // 0.178 mm
+  // Every sample lies inside the pupil and within the radius of a test cell.
+  ASSERT_FALSE(f.covering.samples().empty());
+  for (const Cell& s : f.covering.samples()) {
+    EXPECT_LE(glm::length(f.model.xy(s)), 1.0 + 1e-9);
+    bool near_test = false;
+    for (const Cell& t : f.model.lattice().tests) {
+      near_test = near_test || glm::length(f.model.xy(t) - f.model.xy(s)) <= f.covering.radius_mm() + 1e-9;
+    }
+    EXPECT_TRUE(near_test) << s.i << "," << s.j;
+  }
+  EXPECT_EQ(f.covering.covered_share(f.believed()), 0.0);
+}
+
+TEST(BayesCovering, AMatchCoversBothBeamsNeighbourhoodsAScanNone) {
+  Fixture f;
+  const double n = static_cast<double>(f.covering.samples().size());
+  Stimulus scan;
+  scan.task = Task::kScan;
+  scan.cell = Cell{0, 0};
+  f.covering.tell(scan);
+  EXPECT_TRUE(f.covering.probed(Cell{0, 0}));
+  EXPECT_TRUE(f.covering.probed_clear(Cell{0, 0}, f.believed()));  // a reference now
+  EXPECT_EQ(f.covering.covered_share(f.believed()), 0.0);           // but no cover
+  // Within 0.178 mm of a cell centre on the 0.138 mm lattice: the cell and its
+  // four neighbours (the diagonals are 0.195 mm away). (0,0) and (1,0) share
+  // two of them: 8 cells.
+  f.covering.tell(Fixture::match(Cell{1, 0}, Cell{0, 0}));
+  EXPECT_EQ(f.covering.matches(Cell{0, 0}), 1);
+  EXPECT_NEAR(f.covering.covered_share(f.believed()), 8.0 / n, 1e-12);
+  // A beam whose node is not believed clear covers nothing.
+  EXPECT_NEAR(f.covering.covered_share(f.believed({Cell{1, 0}})), 5.0 / n, 1e-12);
+  EXPECT_FALSE(f.covering.probed_clear(Cell{1, 0}, f.believed({Cell{1, 0}})));
+  // What a match would add: at (0,3) its own five cells; at (3,0) four
+  // ((2,0) is covered by (1,0)); at (2,0) three.
+  const std::vector<bool> cov = f.covering.covered(f.believed());
+  EXPECT_EQ(f.covering.new_cover(Cell{0, 3}, cov), 5);
+  EXPECT_EQ(f.covering.new_cover(Cell{3, 0}, cov), 4);
+  EXPECT_EQ(f.covering.new_cover(Cell{2, 0}, cov), 3);
+  // A wide dot is no probe of its cell.
+  Stimulus wide = Fixture::match(Cell{0, 3}, Cell{0, 0});
+  wide.dot_radius_px = 2;
+  f.covering.tell(wide);
+  EXPECT_FALSE(f.covering.probed(Cell{0, 3}));
+}
+
+}  // namespace
+}  // namespace catra
