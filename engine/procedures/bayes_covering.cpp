@@ -31,8 +31,9 @@ void Covering::tell(const Stimulus& s) {
   // Only a one-pixel beam is a probe of its cell: a wide dot's answer is
   // about the mean over its footprint.
   if (s.dot_radius_px != 0) return;
-  if (s.task == Task::kScan) ++probes_[s.cell].scans;
+  if (s.task == Task::kScan) ++probes_[s.cell].scans, ++scans_;
   if (s.task == Task::kBrightness) {
+    ++matches_;
     ++probes_[s.cell].matches;
     ++probes_[s.reference_cell].matches;
   }

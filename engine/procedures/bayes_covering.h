@@ -44,7 +44,7 @@ namespace catra {
 // bayes_candidates.h; measured: at 0.05 a person who answers at random 40%
 // of the time left no probed cell that clear for hundreds of answers, and
 // with no reference no match could be asked).
-inline constexpr double kClearBelief = 0.05;
+inline constexpr double kClearBelief = 0.02;
 inline constexpr double kReferenceBelief = 0.2;
 
 class Covering {
@@ -58,6 +58,9 @@ class Covering {
   // Whether the answers were ever about cell c's beam (a one-pixel scan or
   // match with c as test or reference).
   bool probed(Cell c) const { return probes_.count(c) > 0; }
+  // One-pixel scans and brightness matches told, in all.
+  int scans() const { return scans_; }
+  int matches() const { return matches_; }
   // The brightness matches cell c took part in (test or reference).
   int matches(Cell c) const {
     auto it = probes_.find(c);
@@ -89,6 +92,7 @@ class Covering {
   std::vector<Cell> samples_;
   std::map<Cell, int> sample_index_;
   std::map<Cell, Probe> probes_;
+  int scans_ = 0, matches_ = 0;
   mutable std::map<Cell, std::vector<int>> near_;
 };
 

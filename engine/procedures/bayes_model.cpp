@@ -346,6 +346,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   }
   const double covered_share = m.covering.covered_share(st);
   stop.covered_share = covered_share;
+  stop.scans = m.covering.scans();
   // The miss check every kMissCheckEvery answers (the time to choose a
   // question is a goal: p95 stays clear of it), every kMissCheckNearEvery
   // near a verdict (the last check's P(cataract_present) within 0.15 of
@@ -442,6 +443,15 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
       }
       if (target && best_new > 0 && !(refs.size() == 1 && refs.front().second == *target)) {
         m.last_measures = Measures::kField;
+        // One scan per six matches until kMinScansForClear, at the covering's
+        // current target: spread over the disc as the covering grows.
+        if (m.covering.scans() < kMinScansForClear && m.covering.matches() >= 6 * m.covering.scans()) {
+          Stimulus s;
+          s.task = Task::kScan;
+          s.cell = *target;
+          s.dwell_s = m.opts.scan_dwell_s;
+          return s;
+        }
         return covering_question(model, g, refs, *target);
       }
     }
@@ -628,8 +638,17 @@ void BayesModel::fill(MapSet& out) const {
   bound.criterion = m.opts.opacity_criterion;
   bound.min_opacity_mm2 = m.opts.bayes.min_opacity_mm2;
   out.summary.information_bound_answers = healthy_clear_bound_answers(model.pupil_radius_mm().mean, bound);
-  if (std::string(cataract_outcome_for(out.summary.cataract_p)) == "clear" && model.field_answers() > 0) {
-    out.summary.efficiency = *out.summary.information_bound_answers / model.field_answers();
+  if (std::string(cataract_outcome_for(out.summary.cataract_p)) == "clear") {
+    if (*out.summary.covered_share < kMinCoveredShare || m.covering.scans() < kMinScansForClear) {
+      // A session cut short (budget, quit) before the covering: P may be low,
+      // but no verdict about a place not looked at.
+      out.summary.cataract_outcome = "refer";
+      out.summary.warnings.push_back("the answers looked at " +
+                                     std::to_string(static_cast<int>(100.0 * *out.summary.covered_share)) +
+                                     "% of the reachable lens: too little for a \"clear\" verdict; refer");
+    } else if (model.field_answers() > 0) {
+      out.summary.efficiency = *out.summary.information_bound_answers / model.field_answers();
+    }
   }
   if (!out.cells.empty() && opaque * 2 > static_cast<int>(out.cells.size())) {
     out.summary.warnings.push_back(

@@ -9,7 +9,7 @@ double BayesStopState::p_cataract() const { return pi2 + pi1 * (p_large ? *p_lar
 bool decided_clear(const BayesStopState& s) {
   // No verdict about an unprobed place (issue 26): before the covering, not
   // even H0's evidence clears the eye, since it rests on the beams probed.
-  if (s.covered_share < kMinCoveredShare) return false;
+  if (s.covered_share < kMinCoveredShare || s.scans < kMinScansForClear) return false;
   if (s.pi1 + s.pi2 <= 0.05) return true;
   return s.p_large_fresh && s.p_cataract() <= 0.05;
 }

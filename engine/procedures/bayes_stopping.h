@@ -24,6 +24,12 @@ inline constexpr double kMaxMissProbability = 0.05;
 // "Clear" needs this share of the reachable disc covered by probed beams
 // whose answers say clear (bayes_covering.h).
 inline constexpr double kMinCoveredShare = 0.95;
+// ... and this many scans: a uniform cataract looks like a clear lens to
+// every brightness match, and only the scans tell H2 from H0 (measured on
+// the tuning cohort seed 7: a uniform cataract of 0.36 seen by a person of
+// fading threshold 0.43 and fading SD 0.15 was cleared after 351 answers of
+// which one was a scan, answered "not faded").
+inline constexpr int kMinScansForClear = 8;
 // Once an opacity is believed present, nothing is worth asking below one
 // cell's worth of uncertainty every 50 s of the person's time.
 inline constexpr double kMinScorePerSDecided = 0.02;
@@ -50,6 +56,7 @@ struct BayesStopState {
   // The share of the reachable disc covered by probed beams whose answers
   // say clear (bayes_covering.h).
   double covered_share = 0.0;
+  int scans = 0;  // one-pixel scans told
   // The miss check: whether it has run, its last P(missed), and how many
   // answers ago P(missed) last fell by a fifth.
   bool miss_checked = false;

@@ -31,15 +31,20 @@ BayesStopState present() {
 TEST(BayesStopping, ClearNeedsTheCoveringAndTheHypothesesOrAFreshMonteCarlo) {
   BayesStopState s = undecided();
   s.covered_share = 1.0;
+  s.scans = kMinScansForClear;
   EXPECT_FALSE(decided_clear(s));
   s.pi0 = 0.96, s.pi1 = 0.035, s.pi2 = 0.005;
   EXPECT_TRUE(decided_clear(s));  // pi1 + pi2 <= 0.05
+  s.scans = kMinScansForClear - 1;  // too few scans to rule out a uniform cataract
+  EXPECT_FALSE(decided_clear(s));
+  s.scans = kMinScansForClear;
   s.covered_share = kMinCoveredShare - 0.001;  // not looked everywhere: no verdict
   EXPECT_FALSE(decided_clear(s));
   // H1 still likely, but no opacity of the protected size in its fields: the
   // Monte Carlo at this answer decides.
   s = undecided();
   s.covered_share = kMinCoveredShare;
+  s.scans = kMinScansForClear;
   s.pi0 = 0.0, s.pi1 = 0.99, s.pi2 = 0.0;
   s.p_large = 0.04;
   EXPECT_FALSE(decided_clear(s));  // the Monte Carlo is from an earlier answer
@@ -119,6 +124,7 @@ TEST(BayesStopping, TheFirstRuleThatHoldsNamesTheReason) {
   // Clear comes before the cap, and says so in screening's words there.
   s.pi0 = 0.99, s.pi1 = 0.01, s.pi2 = 0.0;
   s.covered_share = 1.0;
+  s.scans = kMinScansForClear;
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "no opacity at 95%");
   s.screen = true;
   EXPECT_EQ(first_stop(rules_before_scoring(), s), "cataract_present decided: clear");
