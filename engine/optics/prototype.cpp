@@ -356,9 +356,13 @@ Result<Prototype> load_prototype_file(const std::string& file) {
 
 Result<Prototype> load_prototype(const std::string& name_or_file) {
   if (auto p = builtin_prototype(name_or_file)) return *p;
-  if (std::filesystem::exists(name_or_file)) return load_prototype_file(name_or_file);
+  // The non-throwing overload: a name the system cannot take as a path (too
+  // long, found by the study fuzzer) is refused like any other bad name.
+  std::error_code ec;
+  if (std::filesystem::exists(name_or_file, ec)) return load_prototype_file(name_or_file);
   return Error{"--prototype: `" + name_or_file +
-               "` is neither a built-in prototype (dual_lcd, dlp_mask, phone) nor a readable file"};
+               "` is neither a built-in prototype (dual_lcd, dlp_mask, phone) nor a readable file" +
+               (ec ? " (" + ec.message() + ")" : std::string())};
 }
 
 std::string prototype_to_toml(const Prototype& p) {

@@ -367,3 +367,20 @@ TEST(Prototype, RequireTaskExplainsThePinholeMask) {
 
 }  // namespace
 }  // namespace catra
+
+namespace catra {
+namespace {
+
+// Found by the study fuzzer: a prototype name longer than a path may be made
+// std::filesystem::exists throw (ENAMETOOLONG), which ended the process. It
+// is refused like any other name that is neither built in nor a file.
+TEST(PrototypeFile, ANameTooLongForAPathIsRefusedNotThrown) {
+  const std::string name(5000, '[');
+  Result<Prototype> p = Error{"not run"};
+  EXPECT_NO_THROW(p = load_prototype(name));
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("neither a built-in prototype"), std::string::npos) << p.error().message;
+}
+
+}  // namespace
+}  // namespace catra
