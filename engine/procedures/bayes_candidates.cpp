@@ -8,13 +8,54 @@
 
 namespace catra {
 
+namespace {
+
+// E[a] + 2 SD at node n: how far a cell may be trusted as clear.
+double attenuation_upper_bound(const NodeStats& st, int n) { return st.ea[n] + 2.0 * std::sqrt(st.va[n]); }
+
+// The log luminance ratios of a one-pixel match of test t against ref under
+// field g that put the test at its predictive median, and at the opacity
+// criterion (a test beam of attenuation crit would look as bright as the
+// reference).
+struct MatchLevels {
+  double median = 0.0, criterion = 0.0;
+};
+MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref) {
+  const double weber = BayesPopulation::weber();
+  const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, 0, ref, 0.0), true);
+  const double mu_u = g.moments(o.u).first;
+  const double eta_at_zero = o.F(mu_u) + g.moments(o.zeta).first;
+  const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
+  return {-eta_at_zero * weber, -eta_crit * weber};
+}
+
+}  // namespace
+
+Stimulus scan_question(Cell c, double dwell_s) {
+  Stimulus s;
+  s.task = Task::kScan;
+  s.cell = c;
+  s.dwell_s = dwell_s;
+  return s;
+}
+
+Cell most_trusted_test_cell(const BayesLensModel& model, const NodeStats& st) {
+  const NodeLattice& L = model.lattice();
+  Cell out = L.tests.front();
+  double best = std::numeric_limits<double>::infinity();
+  for (const Cell& t : L.tests) {
+    const double upper = attenuation_upper_bound(st, L.index.at(t));
+    if (upper < best) best = upper, out = t;
+  }
+  return out;
+}
+
 std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& st,
                                                      const Covering& covering) {
   std::vector<std::pair<double, Cell>> refs;
   for (const Cell& c : model.lattice().tests) {
     if (!covering.probed_clear(c, st, kReferenceBelief)) continue;
-    const int n = model.lattice().index.at(c);
-    refs.emplace_back(st.ea[n] + 2.0 * std::sqrt(st.va[n]), c);
+    refs.emplace_back(attenuation_upper_bound(st, model.lattice().index.at(c)), c);
   }
   std::sort(refs.begin(), refs.end());
   if (refs.size() > 6) refs.resize(6);
@@ -49,37 +90,21 @@ Stimulus brightness_question(const Prototype& prototype, Cell t, int k, Cell ref
 
 Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
                            const std::vector<std::pair<double, Cell>>& refs, Cell t) {
-  const double weber = BayesPopulation::weber();
   const Cell ref = reference_for(model, refs, t);
-  const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, 0, ref, 0.0), true);
-  const double mu_u = g.moments(o.u).first;
-  const double eta_at_zero = o.F(mu_u) + g.moments(o.zeta).first;
-  const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
-  return brightness_question(model.prototype(), t, 0, ref, -eta_crit * weber);
+  return brightness_question(model.prototype(), t, 0, ref, match_levels(model, g, t, ref).criterion);
 }
 
 std::vector<Stimulus> field_questions(const BayesLensModel& model, const planner::GaussianField& g,
                                       const std::vector<std::pair<double, Cell>>& refs, double scan_dwell_s) {
-  const double weber = BayesPopulation::weber();
   std::vector<Stimulus> out;
   for (const Cell& t : model.lattice().tests) {
-    Stimulus scan;
-    scan.task = Task::kScan;
-    scan.cell = t;
-    scan.dwell_s = scan_dwell_s;
-    out.push_back(scan);
+    out.push_back(scan_question(t, scan_dwell_s));
     if (refs.empty() || (refs.size() < 2 && refs.front().second == t)) continue;
     const Cell ref = reference_for(model, refs, t);
     if (ref == t) continue;
-    // The level that puts the test at its predictive median, and the one at
-    // the opacity criterion.
-    const int k = 0;
-    const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, k, ref, 0.0), true);
-    const double mu_u = g.moments(o.u).first;
-    const double eta_at_zero = o.F(mu_u) + g.moments(o.zeta).first;
-    out.push_back(brightness_question(model.prototype(), t, k, ref, -eta_at_zero * weber));
-    const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
-    out.push_back(brightness_question(model.prototype(), t, k, ref, -eta_crit * weber));
+    const MatchLevels levels = match_levels(model, g, t, ref);
+    out.push_back(brightness_question(model.prototype(), t, 0, ref, levels.median));
+    out.push_back(brightness_question(model.prototype(), t, 0, ref, levels.criterion));
   }
   return out;
 }

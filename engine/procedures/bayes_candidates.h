@@ -28,6 +28,14 @@ namespace catra {
 std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model, const NodeStats& averaged,
                                                      const Covering& covering);
 
+// A one-pixel scan of cell c.
+Stimulus scan_question(Cell c, double dwell_s);
+
+// The test cell of lowest upper bound of attenuation, probed or not (the
+// false-positive catch trial's cell before any reference exists: a catch's
+// likelihood is exact and needs no reference).
+Cell most_trusted_test_cell(const BayesLensModel& model, const NodeStats& averaged);
+
 // The reference for test cell t: the lowest upper bound plus the
 // Stiles-Crawford uncertainty their radius difference brings.
 Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<double, Cell>>& refs, Cell t);

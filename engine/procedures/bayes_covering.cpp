@@ -73,9 +73,8 @@ std::vector<bool> Covering::covered(const NodeStats& st) const {
   return out;
 }
 
-double Covering::covered_share(const NodeStats& st) const {
+double Covering::share(const std::vector<bool>& c) const {
   if (samples_.empty()) return 1.0;
-  const std::vector<bool> c = covered(st);
   return static_cast<double>(std::count(c.begin(), c.end(), true)) / static_cast<double>(samples_.size());
 }
 

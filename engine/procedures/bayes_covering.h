@@ -70,10 +70,11 @@ class Covering {
   // `belief` (kClearBelief: the covering's reading).
   bool probed_clear(Cell c, const NodeStats& averaged, double belief = kClearBelief) const;
 
-  // The share of the reachable disc's cells covered under `averaged`.
-  double covered_share(const NodeStats& averaged) const;
-  // Per sample cell: covered or not (the same reading).
+  // Per sample cell: covered or not under `averaged`.
   std::vector<bool> covered(const NodeStats& averaged) const;
+  // The share of the reachable disc's cells that `covered` marks.
+  double share(const std::vector<bool>& covered) const;
+  double covered_share(const NodeStats& averaged) const { return share(covered(averaged)); }
   // How many uncovered sample cells a clear match at test cell t would cover.
   int new_cover(Cell t, const std::vector<bool>& covered) const;
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "engine/core/rng.h"
 
@@ -42,7 +41,6 @@ Exceedance MissCheck::run(const BayesLensModel& model, const std::vector<bool>& 
     if (w[k] == 0.0) continue;
     const double wk = w[k] / kept;
     const Exceedance one = run_one(model, fields[k], called_opaque);
-    e.p_exists += wk * one.p_exists;
     e.p_large += wk * one.p_large;
     e.p_missed += wk * one.p_missed;
     for (int n = 0; n < M; ++n) e.miss_risk[n] += wk * one.miss_risk[n];
@@ -84,20 +82,15 @@ Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::Gaussi
   } else {
     cov.diagonal().array() += 1e-9;
     ws_.llt.compute(cov);
-    if (ws_.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, 1.0, std::vector<double>(L.size(), 0.0)};
+    if (ws_.llt.info() != Eigen::Success) return Exceedance{1.0, 1.0, std::vector<double>(L.size(), 0.0)};
     ws_.draws.noalias() = ws_.llt.matrixL() * normals_;  // one triangular matrix product for all draws
   }
-  int hits = 0, large = 0, missed = 0;
+  int large = 0, missed = 0;
   std::vector<double> risk(L.size(), 0.0);
   std::vector<int> label(L.size()), stack, component;
   std::vector<double> draw(k);
   for (int d = 0; d < kDraws; ++d) {
-    double top = -std::numeric_limits<double>::infinity();
-    for (int a = 0; a < k; ++a) {
-      draw[a] = (single ? static_cast<double>(ws_.draws_f(a, d)) : ws_.draws(a, d)) + mean[a];
-      top = std::max(top, draw[a]);
-    }
-    hits += top >= f_crit;
+    for (int a = 0; a < k; ++a) draw[a] = (single ? static_cast<double>(ws_.draws_f(a, d)) : ws_.draws(a, d)) + mean[a];
     // Flood fill the excursions above the criterion over the inside nodes.
     std::fill(label.begin(), label.end(), 0);
     for (int a = 0; a < k; ++a) label[in[a]] = draw[a] >= f_crit && L.reachable[in[a]] ? -1 : 0;
@@ -129,8 +122,7 @@ Exceedance MissCheck::run_one(const BayesLensModel& model, const planner::Gaussi
     missed += any_missed;
     large += any_large;
   }
-  return Exceedance{static_cast<double>(hits) / kDraws, static_cast<double>(large) / kDraws,
-                    static_cast<double>(missed) / kDraws, std::move(risk)};
+  return Exceedance{static_cast<double>(large) / kDraws, static_cast<double>(missed) / kDraws, std::move(risk)};
 }
 
 }  // namespace catra

@@ -1,4 +1,4 @@
-// Strategy bayes's "nothing left unfound" check (bayes_strategy.h): three
+// Strategy bayes's "nothing left unfound" check (bayes_strategy.h): two
 // probabilities under H1 from the same 512 draws of each field's belief over
 // the nodes inside the pupil (Cholesky; the same standard normals, drawn once
 // from the session's seed, at every check: common random numbers, so
@@ -6,8 +6,6 @@
 // which the stall rule reads). An "opacity" of a draw is a 4-connected set of
 // reachable nodes (NodeLattice::reachable: the rim no beam reaches is not
 // asked about) above the criterion, its area the nodes' cells times pitch^2:
-//  - p_exists: some inside node has a >= criterion (the single-node reading,
-//    kept for the trace and the tests);
 //  - p_large: the draw has an opacity of at least `min_opacity_mm2`: what
 //    "cataract present" means under H1 (issue 26: the promise is made in
 //    square millimetres, default 0.1, BayesOptions::min_opacity_mm2);
@@ -34,7 +32,7 @@
 namespace catra {
 
 struct Exceedance {
-  double p_exists = 0.0, p_large = 0.0, p_missed = 0.0;
+  double p_large = 0.0, p_missed = 0.0;
   std::vector<double> miss_risk;
 };
 

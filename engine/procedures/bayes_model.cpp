@@ -344,7 +344,10 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
       ++n_opaque;
     }
   }
-  const double covered_share = m.covering.covered_share(st);
+  // Which sample cells are covered, once per question (the covering below
+  // reads it too).
+  const std::vector<bool> covered_now = m.covering.covered(st);
+  const double covered_share = m.covering.share(covered_now);
   stop.covered_share = covered_share;
   stop.scans = m.covering.scans();
   // The miss check every kMissCheckEvery answers (the time to choose a
@@ -385,15 +388,8 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
     s.dwell_s = m.opts.scan_dwell_s;
     if ((r.catch_fp_shown + r.catch_fn_shown) % 2 == 0) {
       // The most trusted clear cell: the best reference, or before there is
-      // one the test cell of lowest upper bound (a catch's likelihood is
-      // exact, told like any answer: it needs no reference).
-      double best_upper = std::numeric_limits<double>::infinity();
-      for (const Cell& t : L.tests) {
-        const int n = L.index.at(t);
-        const double upper = st.ea[n] + 2.0 * std::sqrt(st.va[n]);
-        if (upper < best_upper) best_upper = upper, s.cell = t;
-      }
-      if (!refs.empty()) s.cell = refs.front().second;
+      // one the test cell of lowest upper bound.
+      s.cell = refs.empty() ? most_trusted_test_cell(model, st) : refs.front().second;
     } else {
       // Beyond the edge: three pupil SDs, two beam radii and a cell past the
       // estimated radius, at a new angle each time (the golden angle).
@@ -424,20 +420,13 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
         const double r = glm::length(model.xy(t));
         if (!m.covering.probed(t) && r < best_r) best_r = r, target = t;
       }
-      if (target) {
-        Stimulus s;
-        s.task = Task::kScan;
-        s.cell = *target;
-        s.dwell_s = m.opts.scan_dwell_s;
-        return s;
-      }
+      if (target) return scan_question(*target, m.opts.scan_dwell_s);
     } else {
-      const std::vector<bool> cov = m.covering.covered(st);
       int best_new = 0;
       double best_r = std::numeric_limits<double>::infinity();
       for (const Cell& t : L.tests) {
         if (m.covering.matches(t) >= kMaxCoveringMatches) continue;
-        const int k = m.covering.new_cover(t, cov);
+        const int k = m.covering.new_cover(t, covered_now);
         const double r = glm::length(model.xy(t));
         if (k > best_new || (k == best_new && k > 0 && r < best_r)) best_new = k, best_r = r, target = t;
       }
@@ -446,11 +435,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
         // One scan per six matches until kMinScansForClear, at the covering's
         // current target: spread over the disc as the covering grows.
         if (m.covering.scans() < kMinScansForClear && m.covering.matches() >= 6 * m.covering.scans()) {
-          Stimulus s;
-          s.task = Task::kScan;
-          s.cell = *target;
-          s.dwell_s = m.opts.scan_dwell_s;
-          return s;
+          return scan_question(*target, m.opts.scan_dwell_s);
         }
         return covering_question(model, g, refs, *target);
       }
