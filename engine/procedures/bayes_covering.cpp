@@ -27,14 +27,15 @@ Covering::Covering(const BayesLensModel& model, double min_opacity_mm2)
   }
 }
 
-void Covering::tell(const Stimulus& s) {
+void Covering::tell(const Stimulus& s, double own_nats) {
   // Only a one-pixel beam is a probe of its cell: a wide dot's answer is
   // about the mean over its footprint.
   if (s.dot_radius_px != 0) return;
   if (s.task == Task::kScan) ++probes_[s.cell].scans, ++scans_;
   if (s.task == Task::kBrightness) {
     ++matches_;
-    ++probes_[s.cell].matches;
+    Probe& test = probes_[s.cell];
+    ++test.matches, ++test.tests, test.own_nats += own_nats;
     ++probes_[s.reference_cell].matches;
   }
 }
@@ -68,6 +69,7 @@ std::vector<bool> Covering::covered(const NodeStats& st) const {
   std::vector<bool> out(samples_.size(), false);
   for (const auto& [c, probe] : probes_) {
     if (probe.matches == 0 || !probed_clear(c, st)) continue;
+    if (probe.tests > 0 && probe.own_nats < kOwnEvidenceNats) continue;
     for (int s : near(c)) out[s] = true;
   }
   return out;

@@ -46,14 +46,25 @@ namespace catra {
 // with no reference no match could be asked).
 inline constexpr double kClearBelief = 0.02;
 inline constexpr double kReferenceBelief = 0.2;
+// A beam that was the test of one-pixel matches covers only while its own
+// answers do not favour an opacity at the criterion over a clear beam: the
+// log likelihood ratio of those answers, ln P(answers | a = 0) -
+// ln P(answers | a = criterion) with the rest of each match at its posterior
+// mean, at least this (nats). Without it an opacity just over the criterion
+// (0.275 against 0.2) was cleared after one answer each way at its beam: the
+// smooth field's clear neighbours outvoted the beam's own evidence (tuning
+// cohort, issue 26).
+inline constexpr double kOwnEvidenceNats = 0.0;
 
 class Covering {
  public:
   Covering(const BayesLensModel& model, double min_opacity_mm2);
 
   // One scan or brightness answer told to the model (catch trials too: a
-  // catch at a clear cell is a probe of it).
-  void tell(const Stimulus& s);
+  // catch at a clear cell is a probe of it). `own_nats`: for a one-pixel
+  // match, the answer's log likelihood ratio for the test beam, clear
+  // against the criterion (BayesModel computes it before the update).
+  void tell(const Stimulus& s, double own_nats = 0.0);
 
   // Whether the answers were ever about cell c's beam (a one-pixel scan or
   // match with c as test or reference).
@@ -84,6 +95,8 @@ class Covering {
  private:
   struct Probe {
     int scans = 0, matches = 0;
+    int tests = 0;          // one-pixel matches with this beam as the test
+    double own_nats = 0.0;  // their summed log likelihood ratio, clear : criterion
   };
   // The sample cells within radius_mm_ of cell c's centre.
   const std::vector<int>& near(Cell c) const;

@@ -366,6 +366,24 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
   return o;
 }
 
+double BayesLensModel::own_match_evidence_nats(const Stimulus& s, bool yes) const {
+  if (s.task != Task::kBrightness || s.dot_radius_px != 0 || fields_.empty()) return 0.0;
+  // eta = ln A_test / w + zeta (observation() above); the test's share A is
+  // 1 for a clear beam and 1 - criterion at the criterion. zeta's spread
+  // widens the probit as it does in the update.
+  const GaussianField& g = fields_.front();
+  const BinaryObservation o = observation(g, s, yes);
+  const auto [mean_zeta, var_zeta] = g.moments(o.zeta);
+  const double scale = std::sqrt(1.0 + var_zeta);
+  const double lapse = BayesPopulation::kLapse;
+  auto p_answer = [&](double log_share) {
+    const double eta = log_share / BayesPopulation::weber() + mean_zeta;
+    const double p_yes = 0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale);
+    return yes ? p_yes : 1.0 - p_yes;
+  };
+  return std::log(p_answer(0.0)) - std::log(p_answer(std::log(1.0 - opacity_criterion_)));
+}
+
 UniformLensQuestion BayesLensModel::uniform_question(const Stimulus& s) const {
   UniformLensQuestion q;
   const glm::dvec2 c_xy = xy(s.cell);

@@ -113,6 +113,12 @@ class BayesLensModel {
   // The likelihood of a scan or brightness answer under field g (outcome
   // `yes`), and its geometry for the uniform-lens hypotheses.
   planner::BinaryObservation observation(const planner::GaussianField& g, const Stimulus& s, bool yes) const;
+  // For a one-pixel brightness match: the answer's log likelihood ratio for
+  // the test beam alone, ln P(yes | a_test = 0) - ln P(yes | a_test =
+  // criterion), the rest of the match (reference, rho, the known terms) at
+  // its moments under the first field (the covering's own evidence,
+  // bayes_covering.h). 0 for any other question.
+  double own_match_evidence_nats(const Stimulus& s, bool yes) const;
   UniformLensQuestion uniform_question(const Stimulus& s) const;
 
   HypothesisProbabilities hypothesis_probabilities() const;

@@ -164,8 +164,11 @@ void BayesModel::tell(const Trial& trial) {
   const Stimulus& s = trial.presented.stimulus;
   const Response& r = trial.response;
   if (s.task == Task::kScan || s.task == Task::kBrightness) {
+    // The beam's own evidence is read before the update (the same state on a
+    // resumed session's replay).
+    const double own_nats = m.model.own_match_evidence_nats(s, r.yes);
     const double p_yes = m.model.tell(s, r.yes);
-    m.covering.tell(s);
+    m.covering.tell(s, own_nats);
     if (s.catch_trial) {
       // Which kind: beyond the pupil's edge (mostly outside it: expected
       // "faded") or at a clear cell (expected "clear").

@@ -1,9 +1,16 @@
 // Strategy bayes's covering (engine/procedures/bayes_covering.h): which
 // places a probed beam has looked at, exactly, on the phone's lattice.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
 
+#include <boost/math/distributions/normal.hpp>
+
+#include "engine/procedures/bayes_candidates.h"
 #include "engine/procedures/bayes_covering.h"
 #include "engine/procedures/bayes_lens_model.h"
 
@@ -78,6 +85,64 @@ TEST(BayesCovering, AMatchCoversBothBeamsNeighbourhoodsAScanNone) {
   wide.dot_radius_px = 2;
   f.covering.tell(wide);
   EXPECT_FALSE(f.covering.probed(Cell{0, 3}));
+}
+
+TEST(BayesCovering, ATestBeamCoversOnlyWhileItsOwnAnswersDoNotFavourAnOpacity) {
+  Fixture f;
+  const double n = static_cast<double>(f.covering.samples().size());
+  // (1,0) answered against an opacity once (-1 nat): only the reference's
+  // five cells are covered, however clear the field believes (1,0).
+  f.covering.tell(Fixture::match(Cell{1, 0}, Cell{0, 0}), -1.0);
+  EXPECT_NEAR(f.covering.covered_share(f.believed()), 5.0 / n, 1e-12);
+  f.covering.tell(Fixture::match(Cell{1, 0}, Cell{0, 0}), 0.6);
+  EXPECT_NEAR(f.covering.covered_share(f.believed()), 5.0 / n, 1e-12);  // -0.4 in all
+  f.covering.tell(Fixture::match(Cell{1, 0}, Cell{0, 0}), 0.6);
+  EXPECT_NEAR(f.covering.covered_share(f.believed()), 8.0 / n, 1e-12);  // +0.2: covers
+  // The reference's own evidence is not the test's: (0,0) still covers.
+  EXPECT_EQ(f.covering.matches(Cell{0, 0}), 3);
+}
+
+TEST(BayesCovering, AMatchsOwnEvidenceIsTheLikelihoodRatioOfItsTestBeamClearAgainstTheCriterion) {
+  Fixture f;
+  Stimulus scan;
+  scan.task = Task::kScan;
+  scan.cell = Cell{1, 0};
+  EXPECT_EQ(f.model.own_match_evidence_nats(scan, true), 0.0);
+  // Test and reference at the same radius (the Stiles-Crawford term is 0).
+  const Cell t{1, 0}, ref{0, 1};
+  Stimulus wide = brightness_question(f.proto, t, 2, ref, 0.0);
+  EXPECT_EQ(f.model.own_match_evidence_nats(wide, true), 0.0);
+  // From the two answers' ratios, P(yes | clear) and P(yes | criterion):
+  // ln(p0 / pc) and ln((1 - p0) / (1 - pc)).
+  const double lapse = BayesPopulation::kLapse;
+  const boost::math::normal z;
+  std::vector<double> yes_at, no_at;
+  const std::vector<double> levels = {-0.3, 0.0, 0.223, 0.5};
+  for (double log_ratio : levels) {
+    const Stimulus s = brightness_question(f.proto, t, 0, ref, log_ratio);
+    const double yes = f.model.own_match_evidence_nats(s, true), no = f.model.own_match_evidence_nats(s, false);
+    EXPECT_GT(yes, 0.0) << log_ratio;  // "test brighter" says clear
+    EXPECT_LT(no, 0.0) << log_ratio;
+    const double ey = std::exp(yes), en = std::exp(no);
+    const double pc = (1.0 - en) / (ey - en), p0 = ey * pc;
+    // The probit gap is the criterion's log share over the Weber fraction,
+    // narrowed by the spread of the rest of the match (reference, rho).
+    auto probit = [&](double p) { return boost::math::quantile(z, (p - 0.5 * lapse) / (1.0 - lapse)); };
+    const double gap = probit(p0) - probit(pc);
+    EXPECT_GT(gap, 0.0);
+    EXPECT_LE(gap, -std::log(1.0 - f.model.opacity_criterion()) / BayesPopulation::weber() + 1e-9);
+    yes_at.push_back(yes), no_at.push_back(no);
+  }
+  // "Brighter" says most at equal luminance (a criterion-level test would
+  // look dimmer there: P(yes) about 0.01 against 0.5), "dimmer" says most at
+  // the criterion's level (ln(1 / 0.8) = 0.223: a clear test looks dimmer
+  // only by a lapse); far from both, an answer says little.
+  EXPECT_EQ(std::max_element(yes_at.begin(), yes_at.end()) - yes_at.begin(), 1);
+  EXPECT_EQ(std::min_element(no_at.begin(), no_at.end()) - no_at.begin(), 2);
+  EXPECT_GT(yes_at[1], 2.0);
+  EXPECT_LT(no_at[2], -2.0);
+  EXPECT_LT(yes_at[0], 0.1);
+  EXPECT_GT(no_at[3], -0.5);
 }
 
 }  // namespace
