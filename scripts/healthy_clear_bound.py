@@ -54,6 +54,22 @@ def brightness_kl(share, lapse, weber, criterion):
     return best
 
 
+def joint_match_kl(lapse, weber, criterion):
+    """The most evidence one brightness answer gives against "the test beam
+    at the criterion" plus against "the reference beam at the criterion",
+    at one level (the bound's 2 KL*(1) takes each footprint's best level
+    separately, which no single answer has)."""
+    d = -math.log(1.0 - criterion)
+    best = 0.0
+    for i in range(-2000, 2001):
+        x = i * 0.002 * weber
+        p0 = lapse / 2 + (1 - lapse) * phi(x / weber)
+        p_test = lapse / 2 + (1 - lapse) * phi((x - d) / weber)
+        p_ref = lapse / 2 + (1 - lapse) * phi((x + d) / weber)
+        best = max(best, kl(p0, p_test) + kl(p0, p_ref))
+    return best
+
+
 def scan_kl(share, lapse, threshold, sd, criterion):
     p0 = lapse / 2 + (1 - lapse) * phi(-threshold / sd)
     p1 = lapse / 2 + (1 - lapse) * phi((criterion * share - threshold) / sd)
@@ -88,6 +104,19 @@ def main():
     for r in (1.3, 1.5, 1.8, 1.95, 2.0, 2.28, 2.5, 3.0, 4.0):
         n = 0.9069 * math.pi * (r - 0.2) ** 2 / a.area_mm2
         print(f"  {r:4.2f}              {n:5.0f}   {n * need / (2 * k1):5.0f}")
+    # Two consequences (docs/evaluation.md, "Looking before concluding"):
+    # the bound is loose by the factor below, and a covering of the disc by
+    # beams whose own answers say clear (one answer says clear of at most one
+    # of its two beams; Kershner: no covering by equal discs is thinner than
+    # the hexagonal one, density 2 pi / sqrt(27)) needs this many times the
+    # bound in matches alone.
+    kj = joint_match_kl(a.lapse, a.weber, a.criterion)
+    print(f"one answer against both its beams at one level: at most {kj:.2f} nats "
+          f"(the bound's {2 * k1:.2f} is loose by {2 * k1 / kj:.2f})")
+    hex_density = 2.0 * math.pi / math.sqrt(27.0)
+    for share in (0.95, 1.0):
+        print(f"a covering of {share:.0%} of the disc needs at least {share * hex_density / 0.9069 * 2 * k1 / need:.3f} "
+              "times the bound in matches")
 
 
 if __name__ == "__main__":
