@@ -13,13 +13,8 @@ namespace {
 // E[a] + 2 SD at node n: how far a cell may be trusted as clear.
 double attenuation_upper_bound(const NodeStats& st, int n) { return st.ea[n] + 2.0 * std::sqrt(st.va[n]); }
 
-// The log luminance ratios of a one-pixel match of test t against ref under
-// field g that put the test at its predictive median, and at the opacity
-// criterion (a test beam of attenuation crit would look as bright as the
-// reference).
-struct MatchLevels {
-  double median = 0.0, criterion = 0.0;
-};
+}  // namespace
+
 MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref) {
   const double weber = BayesPopulation::weber();
   const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, 0, ref, 0.0), true);
@@ -28,8 +23,6 @@ MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianFie
   const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
   return {-eta_at_zero * weber, -eta_crit * weber};
 }
-
-}  // namespace
 
 Stimulus scan_question(Cell c, double dwell_s) {
   Stimulus s;
@@ -86,6 +79,27 @@ Stimulus brightness_question(const Prototype& prototype, Cell t, int k, Cell ref
   s.luminance_rel = log_ratio >= 0.0 ? 1.0 : std::exp(log_ratio);
   s.reference_luminance_rel = log_ratio >= 0.0 ? std::exp(-log_ratio) : 1.0;
   return s;
+}
+
+std::optional<Cell> covering_partner(const Covering& covering, const BayesLensModel& model,
+                                     const std::vector<bool>& covered, Cell t) {
+  const double kLn10 = std::log(10.0);
+  const double max_dr2 = 0.1 * BayesPopulation::weber() / (kLn10 * BayesPopulation::kRhoSd);
+  const glm::dvec2 xt = model.xy(t);
+  const double rt2 = glm::dot(xt, xt);
+  std::optional<Cell> out;
+  int best_new = 0;
+  double best_dr2 = std::numeric_limits<double>::infinity();
+  for (const Cell& p : model.lattice().tests) {
+    if (p == t || covering.matches(p) >= kMaxCoveringMatches) continue;
+    const glm::dvec2 xp = model.xy(p);
+    if (glm::length(xp - xt) <= 2.0 * covering.radius_mm()) continue;
+    const double dr2 = std::abs(glm::dot(xp, xp) - rt2);
+    if (dr2 > max_dr2) continue;
+    const int k = covering.new_cover(p, covered);
+    if (k > best_new || (k == best_new && k > 0 && dr2 < best_dr2)) best_new = k, best_dr2 = dr2, out = p;
+  }
+  return out;
 }
 
 Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,

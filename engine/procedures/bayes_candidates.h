@@ -11,6 +11,7 @@
 // "clear" after 36 answers.
 #pragma once
 
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,21 @@ Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<doub
 
 // The match that covers test cell t (bayes_covering.h): at the opacity
 // criterion's level against its reference.
+// The covering's partner for target t (bayes_model.cpp): a test cell not yet
+// asked kMaxCoveringMatches times whose beam would cover new cells, more than
+// two criterion radii from t, with |r_t^2 - r_p^2| within what the
+// Stiles-Crawford prior leaves at a tenth of the Weber fraction; the most new
+// cover, then the nearest radius. None when no cell qualifies.
+std::optional<Cell> covering_partner(const Covering& covering, const BayesLensModel& model,
+                                     const std::vector<bool>& covered, Cell t);
+// The log luminance ratios of a one-pixel match of test t against ref under
+// field g that put the test at its predictive median, and at the opacity
+// criterion (a test beam of attenuation crit would look as bright as the
+// reference).
+struct MatchLevels {
+  double median = 0.0, criterion = 0.0;
+};
+MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref);
 Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
                            const std::vector<std::pair<double, Cell>>& refs, Cell t);
 

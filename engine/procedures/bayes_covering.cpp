@@ -27,7 +27,7 @@ Covering::Covering(const BayesLensModel& model, double min_opacity_mm2)
   }
 }
 
-void Covering::tell(const Stimulus& s, double own_nats) {
+void Covering::tell(const Stimulus& s, const BayesLensModel::OwnEvidence& own) {
   // Only a one-pixel beam is a probe of its cell: a wide dot's answer is
   // about the mean over its footprint.
   if (s.dot_radius_px != 0) return;
@@ -35,8 +35,10 @@ void Covering::tell(const Stimulus& s, double own_nats) {
   if (s.task == Task::kBrightness) {
     ++matches_;
     Probe& test = probes_[s.cell];
-    ++test.matches, ++test.tests, test.own_nats += own_nats;
-    ++probes_[s.reference_cell].matches;
+    Probe& ref = probes_[s.reference_cell];
+    ++test.matches, ++ref.matches;
+    if (own.test_counts) ++test.judged, test.own_nats += own.test_nats;
+    if (own.reference_counts) ++ref.judged, ref.own_nats += own.reference_nats;
   }
 }
 
@@ -69,7 +71,7 @@ std::vector<bool> Covering::covered(const NodeStats& st) const {
   std::vector<bool> out(samples_.size(), false);
   for (const auto& [c, probe] : probes_) {
     if (probe.matches == 0 || !probed_clear(c, st)) continue;
-    if (probe.tests > 0 && probe.own_nats < kOwnEvidenceNats) continue;
+    if (probe.judged > 0 && probe.own_nats < kOwnEvidenceNats) continue;
     for (int s : near(c)) out[s] = true;
   }
   return out;

@@ -14,7 +14,8 @@
 //  - the covering: a point of the reachable disc is covered when it lies
 //    within the criterion radius r = sqrt(min_opacity_mm2 / pi) (0.178 mm for
 //    0.1 mm^2) of the centre of a beam that took part in a brightness match
-//    (test or reference) and whose node the posterior believes clear. An
+//    (test or reference), whose node the posterior believes clear and whose
+//    own answers do not favour an opacity (kOwnEvidenceNats). An
 //    opacity of min_opacity_mm2 at the criterion anywhere in reach then
 //    overlaps such a beam, which a criterion-level match would have seen. A
 //    scan does not count: at the criterion it fades with P of about 0.1
@@ -46,25 +47,29 @@ namespace catra {
 // with no reference no match could be asked).
 inline constexpr double kClearBelief = 0.02;
 inline constexpr double kReferenceBelief = 0.2;
-// A beam that was the test of one-pixel matches covers only while its own
-// answers do not favour an opacity at the criterion over a clear beam: the
-// log likelihood ratio of those answers, ln P(answers | a = 0) -
-// ln P(answers | a = criterion) with the rest of each match at its posterior
-// mean, at least this (nats). Without it an opacity just over the criterion
+// A beam that one-pixel matches spoke of (as test, or as the reference of a
+// match at equal luminance: BayesLensModel::OwnEvidence) covers only while
+// its own answers do not favour an opacity at the criterion over a clear
+// beam: the log likelihood ratio of those answers, ln P(answers | a = 0) -
+// ln P(answers | a = criterion) with the rest of each match at its
+// posterior mean, at least this (nats). Without it an opacity just over the criterion
 // (0.275 against 0.2) was cleared after one answer each way at its beam: the
 // smooth field's clear neighbours outvoted the beam's own evidence (tuning
 // cohort, issue 26).
 inline constexpr double kOwnEvidenceNats = 0.0;
+// A covering match is asked again at a cell whose answers do not yet say
+// clear, up to this many times; then the scored questions decide.
+inline constexpr int kMaxCoveringMatches = 4;
 
 class Covering {
  public:
   Covering(const BayesLensModel& model, double min_opacity_mm2);
 
   // One scan or brightness answer told to the model (catch trials too: a
-  // catch at a clear cell is a probe of it). `own_nats`: for a one-pixel
-  // match, the answer's log likelihood ratio for the test beam, clear
-  // against the criterion (BayesModel computes it before the update).
-  void tell(const Stimulus& s, double own_nats = 0.0);
+  // catch at a clear cell is a probe of it). `own`: for a one-pixel match,
+  // the answer's log likelihood ratios for its two beams, clear against the
+  // criterion (BayesModel computes them before the update).
+  void tell(const Stimulus& s, const BayesLensModel::OwnEvidence& own = {});
 
   // Whether the answers were ever about cell c's beam (a one-pixel scan or
   // match with c as test or reference).
@@ -95,7 +100,7 @@ class Covering {
  private:
   struct Probe {
     int scans = 0, matches = 0;
-    int tests = 0;          // one-pixel matches with this beam as the test
+    int judged = 0;         // one-pixel matches that spoke of this beam (OwnEvidence's *_counts)
     double own_nats = 0.0;  // their summed log likelihood ratio, clear : criterion
   };
   // The sample cells within radius_mm_ of cell c's centre.

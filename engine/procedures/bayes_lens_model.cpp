@@ -366,22 +366,38 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
   return o;
 }
 
-double BayesLensModel::own_match_evidence_nats(const Stimulus& s, bool yes) const {
-  if (s.task != Task::kBrightness || s.dot_radius_px != 0 || fields_.empty()) return 0.0;
-  // eta = ln A_test / w + zeta (observation() above); the test's share A is
-  // 1 for a clear beam and 1 - criterion at the criterion. zeta's spread
-  // widens the probit as it does in the update.
+BayesLensModel::OwnEvidence BayesLensModel::own_match_evidence(const Stimulus& s, bool yes) const {
+  if (s.task != Task::kBrightness || s.dot_radius_px != 0 || fields_.empty()) return {};
+  // eta = ln A_test / w + zeta (observation() above), zeta holding
+  // -ln A_ref / w linearised at the reference's mean m_j: its mean part is
+  // -log_share(m_j) / w. A beam's share A is 1 when clear and 1 - criterion
+  // at the criterion; the other beam stays at its mean. zeta's spread widens
+  // the probit as it does in the update.
   const GaussianField& g = fields_.front();
   const BinaryObservation o = observation(g, s, yes);
   const auto [mean_zeta, var_zeta] = g.moments(o.zeta);
+  const double w = BayesPopulation::weber();
+  const double mean_test = o.F(g.moments(o.u).first);                               // ln A_test / w at its mean
+  const double mean_ref = -link_.log_share(g.moments(cell_form(s.reference_cell)).first) / w;  // -ln A_ref / w
+  const double rest = mean_zeta - mean_ref;                                           // rho and the known terms
   const double scale = std::sqrt(1.0 + var_zeta);
   const double lapse = BayesPopulation::kLapse;
-  auto p_answer = [&](double log_share) {
-    const double eta = log_share / BayesPopulation::weber() + mean_zeta;
-    const double p_yes = 0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale);
-    return yes ? p_yes : 1.0 - p_yes;
+  // ln P(answer | eta_clear) - ln P(answer | eta_criterion), for either answer.
+  auto ratio = [&](double eta_clear, double eta_crit, bool answer) {
+    auto p = [&](double eta) {
+      const double p_yes = 0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale);
+      return answer ? p_yes : 1.0 - p_yes;
+    };
+    return std::log(p(eta_clear)) - std::log(p(eta_crit));
   };
-  return std::log(p_answer(0.0)) - std::log(p_answer(std::log(1.0 - opacity_criterion_)));
+  const double crit = std::log(1.0 - opacity_criterion_) / w;
+  const double test_clear = rest + mean_ref, ref_clear = mean_test + rest;
+  OwnEvidence out;
+  out.test_nats = ratio(test_clear, test_clear + crit, yes);
+  out.reference_nats = ratio(ref_clear, ref_clear - crit, yes);
+  out.test_counts = std::abs(out.test_nats - ratio(test_clear, test_clear + crit, !yes)) >= kOwnEvidenceSwingNats;
+  out.reference_counts = std::abs(out.reference_nats - ratio(ref_clear, ref_clear - crit, !yes)) >= kOwnEvidenceSwingNats;
+  return out;
 }
 
 UniformLensQuestion BayesLensModel::uniform_question(const Stimulus& s) const {

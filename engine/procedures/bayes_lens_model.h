@@ -114,11 +114,20 @@ class BayesLensModel {
   // `yes`), and its geometry for the uniform-lens hypotheses.
   planner::BinaryObservation observation(const planner::GaussianField& g, const Stimulus& s, bool yes) const;
   // For a one-pixel brightness match: the answer's log likelihood ratio for
-  // the test beam alone, ln P(yes | a_test = 0) - ln P(yes | a_test =
-  // criterion), the rest of the match (reference, rho, the known terms) at
-  // its moments under the first field (the covering's own evidence,
-  // bayes_covering.h). 0 for any other question.
-  double own_match_evidence_nats(const Stimulus& s, bool yes) const;
+  // each of its two beams alone, ln P(answer | beam clear) - ln P(answer |
+  // beam at the criterion), the other beam, rho and the known terms at
+  // their moments under the first field (the covering's own evidence,
+  // bayes_covering.h). A role counts (`*_counts`) when the two answers'
+  // ratios for it differ by at least kOwnEvidenceSwingNats: a
+  // criterion-level match can clear its test but says next to nothing of its
+  // reference (ratios -0.01 and +0.01), a match at equal luminance speaks of
+  // both. Nothing counts for any other question.
+  static constexpr double kOwnEvidenceSwingNats = 1.0;
+  struct OwnEvidence {
+    double test_nats = 0.0, reference_nats = 0.0;
+    bool test_counts = false, reference_counts = false;
+  };
+  OwnEvidence own_match_evidence(const Stimulus& s, bool yes) const;
   UniformLensQuestion uniform_question(const Stimulus& s) const;
 
   HypothesisProbabilities hypothesis_probabilities() const;

@@ -46,9 +46,6 @@ constexpr double kQuestShrink = 0.3;
 // not every 25").
 constexpr int kMissCheckEvery = 25;
 constexpr int kMissCheckNearEvery = 5;
-// A covering match is asked again at a cell whose answers do not yet say
-// clear, up to this many times; then the scored questions decide.
-constexpr int kMaxCoveringMatches = 4;
 
 // What a candidate question measures.
 enum class Measures { kField, kPsf, kContrastCell, kContrastC0 };
@@ -166,9 +163,9 @@ void BayesModel::tell(const Trial& trial) {
   if (s.task == Task::kScan || s.task == Task::kBrightness) {
     // The beam's own evidence is read before the update (the same state on a
     // resumed session's replay).
-    const double own_nats = m.model.own_match_evidence_nats(s, r.yes);
+    const BayesLensModel::OwnEvidence own = m.model.own_match_evidence(s, r.yes);
     const double p_yes = m.model.tell(s, r.yes);
-    m.covering.tell(s, own_nats);
+    m.covering.tell(s, own);
     if (s.catch_trial) {
       // Which kind: beyond the pupil's edge (mostly outside it: expected
       // "faded") or at a clear cell (expected "clear").
@@ -406,8 +403,10 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
 
   // --- The covering (bayes_covering.h), while the eye looks healthy ---
   // No cell called opaque and no uniform cataract believed: every point of
-  // the reachable disc gets a criterion-level match of a beam within the
-  // smallest opacity's radius before the scored questions resume (measured
+  // the reachable disc gets a match of a beam within the smallest opacity's
+  // radius (at equal luminance against a partner beam, or failing one at the
+  // criterion's level against a reference) before the scored questions
+  // resume (measured
   // on the tuning cohort as issue 26 reports: the scored questions alone
   // probed 32-59% of the disc at a clear verdict, 148 of 150 scans within
   // 0.5 mm of the centre). The greedy order: the test cell that covers the
@@ -439,6 +438,27 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
         // current target: spread over the disc as the covering grows.
         if (m.covering.scans() < kMinScansForClear && m.covering.matches() >= 6 * m.covering.scans()) {
           return scan_question(*target, m.opts.scan_dwell_s);
+        }
+        // A partner for the target: another uncovered test cell at nearly
+        // its radius (the Stiles-Crawford term cancels) and more than two
+        // criterion radii away (its own disc), asked at equal luminance: one
+        // answer then speaks of both beams, 3.0 nats in all against "an
+        // opacity at either" (scripts/healthy_clear_bound.py), and clears the
+        // one it finds brighter by 3.6, where a criterion-level match
+        // against a trusted reference clears its test by 0.69 only: a beam
+        // inside an opacity just over the criterion loses every such match
+        // and is never covered (tuning cohort of eval-camera's recipe, seed
+        // 41: its two single-cell opacities at 0.208 were called clear at
+        // the criterion's level, found with partners; healthy eyes there
+        // 122 answers against 95, on the phone's screening cohort seed 7 145
+        // against 125). Partners across radii (up to half the Weber
+        // fraction of rho uncertainty) found a flat central opacity the
+        // same-radius pairs cannot see, but cost healthy eyes 173 answers on
+        // the phone and 238 under the camera: not kept. Without a partner,
+        // the reference.
+        if (std::optional<Cell> partner = covering_partner(m.covering, model, covered_now, *target)) {
+          return brightness_question(model.prototype(), *target, 0, *partner,
+                                     match_levels(model, g, *target, *partner).median);
         }
         return covering_question(model, g, refs, *target);
       }
