@@ -41,8 +41,6 @@ Cell most_trusted_test_cell(const BayesLensModel& model, const NodeStats& averag
 // Stiles-Crawford uncertainty their radius difference brings.
 Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<double, Cell>>& refs, Cell t);
 
-// The match that covers test cell t (bayes_covering.h): at the opacity
-// criterion's level against its reference.
 // The covering's partner for target t (bayes_model.cpp): a test cell not yet
 // asked kMaxCoveringMatches times whose beam would cover new cells, more than
 // two criterion radii from t, with |r_t^2 - r_p^2| within what the
@@ -58,6 +56,8 @@ struct MatchLevels {
   double median = 0.0, criterion = 0.0;
 };
 MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref);
+// The match that covers test cell t when it has no partner (bayes_covering.h): at the opacity
+// criterion's level against its reference.
 Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
                            const std::vector<std::pair<double, Cell>>& refs, Cell t);
 

@@ -406,10 +406,9 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   // the reachable disc gets a match of a beam within the smallest opacity's
   // radius (at equal luminance against a partner beam, or failing one at the
   // criterion's level against a reference) before the scored questions
-  // resume (measured
-  // on the tuning cohort as issue 26 reports: the scored questions alone
-  // probed 32-59% of the disc at a clear verdict, 148 of 150 scans within
-  // 0.5 mm of the centre). The greedy order: the test cell that covers the
+  // resume (measured on the tuning cohort as issue 26 reports: the scored
+  // questions alone probed 32-59% of the disc at a clear verdict, 148 of 150
+  // scans within 0.5 mm of the centre). The greedy order: the test cell that covers the
   // most uncovered cells, the nearest the centre among equals (so the
   // covering grows outwards from the references, at radii like theirs,
   // where the Stiles-Crawford rho matters least). Before any reference, a
