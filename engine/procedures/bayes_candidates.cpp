@@ -13,8 +13,17 @@ namespace {
 // E[a] + 2 SD at node n: how far a cell may be trusted as clear.
 double attenuation_upper_bound(const NodeStats& st, int n) { return st.ea[n] + 2.0 * std::sqrt(st.va[n]); }
 
-}  // namespace
+// The SD (log luminance) the Stiles-Crawford prior leaves on a match between
+// beams whose squared radii differ by dr2_mm2: rho ln10 (r_i^2 - r_j^2).
+double stiles_crawford_sd(double dr2_mm2) { return std::log(10.0) * BayesPopulation::kRhoSd * dr2_mm2; }
 
+// The log luminance ratios of a one-pixel match of test t against ref under
+// field g that put the test at its predictive median, and at the opacity
+// criterion (a test beam of attenuation crit would look as bright as the
+// reference).
+struct MatchLevels {
+  double median = 0.0, criterion = 0.0;
+};
 MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref) {
   const double weber = BayesPopulation::weber();
   const planner::BinaryObservation o = model.observation(g, brightness_question(model.prototype(), t, 0, ref, 0.0), true);
@@ -23,6 +32,8 @@ MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianFie
   const double eta_crit = std::log(1.0 - model.opacity_criterion()) / weber + (eta_at_zero - o.F(mu_u));
   return {-eta_at_zero * weber, -eta_crit * weber};
 }
+
+}  // namespace
 
 Stimulus scan_question(Cell c, double dwell_s) {
   Stimulus s;
@@ -56,13 +67,12 @@ std::vector<std::pair<double, Cell>> reference_cells(const BayesLensModel& model
 }
 
 Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<double, Cell>>& refs, Cell t) {
-  const double kLn10 = std::log(10.0);
   const double rt2 = glm::dot(model.xy(t), model.xy(t));
   Cell out = refs.front().second;
   double best = std::numeric_limits<double>::infinity();
   for (const auto& [upper, c] : refs) {
     if (c == t) continue;
-    const double v = upper + kLn10 * BayesPopulation::kRhoSd * std::abs(rt2 - glm::dot(model.xy(c), model.xy(c)));
+    const double v = upper + stiles_crawford_sd(std::abs(rt2 - glm::dot(model.xy(c), model.xy(c))));
     if (v < best) best = v, out = c;
   }
   return out;
@@ -83,8 +93,7 @@ Stimulus brightness_question(const Prototype& prototype, Cell t, int k, Cell ref
 
 std::optional<Cell> covering_partner(const Covering& covering, const BayesLensModel& model,
                                      const std::vector<bool>& covered, Cell t) {
-  const double kLn10 = std::log(10.0);
-  const double max_dr2 = 0.1 * BayesPopulation::weber() / (kLn10 * BayesPopulation::kRhoSd);
+  const double max_dr2 = 0.1 * BayesPopulation::weber() / stiles_crawford_sd(1.0);
   const glm::dvec2 xt = model.xy(t);
   const double rt2 = glm::dot(xt, xt);
   std::optional<Cell> out;
@@ -106,6 +115,10 @@ Stimulus covering_question(const BayesLensModel& model, const planner::GaussianF
                            const std::vector<std::pair<double, Cell>>& refs, Cell t) {
   const Cell ref = reference_for(model, refs, t);
   return brightness_question(model.prototype(), t, 0, ref, match_levels(model, g, t, ref).criterion);
+}
+
+Stimulus partner_question(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell partner) {
+  return brightness_question(model.prototype(), t, 0, partner, match_levels(model, g, t, partner).median);
 }
 
 std::vector<Stimulus> field_questions(const BayesLensModel& model, const planner::GaussianField& g,

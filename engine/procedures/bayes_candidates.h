@@ -48,16 +48,11 @@ Cell reference_for(const BayesLensModel& model, const std::vector<std::pair<doub
 // cover, then the nearest radius. None when no cell qualifies.
 std::optional<Cell> covering_partner(const Covering& covering, const BayesLensModel& model,
                                      const std::vector<bool>& covered, Cell t);
-// The log luminance ratios of a one-pixel match of test t against ref under
-// field g that put the test at its predictive median, and at the opacity
-// criterion (a test beam of attenuation crit would look as bright as the
-// reference).
-struct MatchLevels {
-  double median = 0.0, criterion = 0.0;
-};
-MatchLevels match_levels(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell ref);
-// The match that covers test cell t when it has no partner (bayes_covering.h): at the opacity
-// criterion's level against its reference.
+// The covering's match of target t and its partner: at equal luminance, the
+// test at its predictive median.
+Stimulus partner_question(const BayesLensModel& model, const planner::GaussianField& g, Cell t, Cell partner);
+// The match that covers test cell t when it has no partner
+// (bayes_covering.h): at the opacity criterion's level against its reference.
 Stimulus covering_question(const BayesLensModel& model, const planner::GaussianField& g,
                            const std::vector<std::pair<double, Cell>>& refs, Cell t);
 

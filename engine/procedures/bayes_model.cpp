@@ -408,8 +408,8 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
   // criterion's level against a reference) before the scored questions
   // resume (measured on the tuning cohort as issue 26 reports: the scored
   // questions alone probed 32-59% of the disc at a clear verdict, 148 of 150
-  // scans within 0.5 mm of the centre). The greedy order: the test cell that covers the
-  // most uncovered cells, the nearest the centre among equals (so the
+  // scans within 0.5 mm of the centre). The greedy order: the test cell that
+  // covers the most uncovered cells, the nearest the centre among equals (so the
   // covering grows outwards from the references, at radii like theirs,
   // where the Stiles-Crawford rho matters least). Before any reference, a
   // scan of the central test cell not yet probed.
@@ -456,8 +456,7 @@ std::optional<Stimulus> BayesModel::plan(int trial_index) {
         // the phone and 238 under the camera: not kept. Without a partner,
         // the reference.
         if (std::optional<Cell> partner = covering_partner(m.covering, model, covered_now, *target)) {
-          return brightness_question(model.prototype(), *target, 0, *partner,
-                                     match_levels(model, g, *target, *partner).median);
+          return partner_question(model, g, *target, *partner);
         }
         return covering_question(model, g, refs, *target);
       }
