@@ -72,8 +72,21 @@ const std::vector<double>& weight_table(double step) {
   return step < 0.1 ? fine : coarse;
 }
 
+// P(observed y | eta) = base + scale Phi(sign eta): the lapse and the forced
+// answers of BinaryObservation folded into two constants.
+struct AnswerMix {
+  double base = 0.0, scale = 1.0;
+};
+AnswerMix answer_mix(const BinaryObservation& obs, bool yes) {
+  const double free = 1.0 - obs.forced_yes - obs.forced_no;
+  AnswerMix m;
+  m.base = (yes ? obs.forced_yes : obs.forced_no) + free * 0.5 * obs.lapse;
+  m.scale = free * (1.0 - obs.lapse);
+  return m;
+}
+
 template <class Fn>
-Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double step, double extra_var) {
+Tilted tilt(const Projected& p, Fn&& F, AnswerMix mix, bool yes, double step, double extra_var) {
   const double sd_u = std::sqrt(p.vuu);
   const bool point_u = sd_u < 1e-12;
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;              // E[zeta | u] slope
@@ -91,9 +104,9 @@ Tilted tilt(const Projected& p, Fn&& F, double lapse, bool yes, double step, dou
     const double z = sign * (F(p.mu_u + du) + p.mu_z + c) / s;
     const double Phi = std_normal_cdf(z);
     const double phi = std_normal_pdf(z);
-    const double m0 = 0.5 * lapse + (1.0 - lapse) * Phi;
-    const double m1 = (1.0 - lapse) * d * sign * phi / s;
-    const double m2 = d * m0 - (1.0 - lapse) * d * d * z * phi / (s * s);
+    const double m0 = mix.base + mix.scale * Phi;
+    const double m1 = mix.scale * d * sign * phi / s;
+    const double m2 = d * m0 - mix.scale * d * d * z * phi / (s * s);
     W += w;
     Z += w * m0;
     Su += w * du * m0;
@@ -138,10 +151,10 @@ double GaussianField::update(const BinaryObservation& obs, Update method) {
     const double h = 1e-5 * std::max(1.0, std::sqrt(p.vuu));
     const double f0 = obs.F(p.mu_u);
     const double slope = (obs.F(p.mu_u + h) - obs.F(p.mu_u - h)) / (2.0 * h);
-    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, obs.lapse, obs.yes, kFineStep,
+    t = tilt(p, [&](double u) { return f0 + slope * (u - p.mu_u); }, answer_mix(obs, obs.yes), obs.yes, kFineStep,
              obs.extra_eta_var);
   } else {
-    t = tilt(p, obs.F, obs.lapse, obs.yes, kFineStep, obs.extra_eta_var);
+    t = tilt(p, obs.F, answer_mix(obs, obs.yes), obs.yes, kFineStep, obs.extra_eta_var);
   }
   const double log_z = std::log(std::max(t.z, 1e-300));
   log_evidence_ += log_z;
@@ -186,14 +199,14 @@ Prediction GaussianField::predict(const BinaryObservation& obs) const {
   const double slope = point_u ? 0.0 : p.vuz / p.vuu;
   const double d = std::max(0.0, p.vzz - (point_u ? 0.0 : slope * p.vuz));
   const double inv_s = 1.0 / std::sqrt(1.0 + d + obs.extra_eta_var);
-  const double lapse = obs.lapse;
+  const AnswerMix mix = answer_mix(obs, true);
   const int n = point_u ? 0 : static_cast<int>(table.size()) - 1;
   double W = 0.0, Z1 = 0.0, S1 = 0.0, S = 0.0;
   for (int k = -n; k <= n; ++k) {
     const double w = point_u ? 1.0 : table[std::abs(k)];
     const double du = sd_u * k * kCoarseStep;
     const double z = (obs.F(p.mu_u + du) + p.mu_z + slope * du) * inv_s;
-    const double m1 = 0.5 * lapse + (1.0 - lapse) * std_normal_cdf(z);
+    const double m1 = mix.base + mix.scale * std_normal_cdf(z);
     W += w;
     Z1 += w * m1;
     S1 += w * du * m1;

@@ -9,7 +9,11 @@
 // Every answer's likelihood depends on z through two linear projections,
 //
 //   eta = F(u) + zeta,   u = a.z + a0,   zeta = b.z + b0,
-//   P(y = 1 | z) = lapse / 2 + (1 - lapse) Phi(eta)        (y = 0: 1 - that)
+//   P(y = 1 | z) = q1 + (1 - q1 - q0) (lapse / 2 + (1 - lapse) Phi(eta))
+//
+// (y = 0: 1 - that), q1 and q0 the chances that something outside z forces
+// the answer yes or no (a beam the iris clipped because the eye moved:
+// strategy bayes's eye drift); both 0 for most answers.
 //
 // with F a smooth scalar function (the task's psychometric argument as a
 // function of the primary unknown, e.g. a cell's latent opacity) and zeta the
@@ -48,6 +52,8 @@ struct BinaryObservation {
   LinearForm zeta;  // may be empty: eta = F(u) + zeta.offset
   std::function<double(double)> F;
   double lapse = 0.0;
+  // Chances that the answer is forced yes (q1) or no (q0) whatever z is.
+  double forced_yes = 0.0, forced_no = 0.0;
   bool yes = false;
   // Independent Gaussian noise added to eta (variance, in eta's units): what
   // a statistical linearisation leaves unexplained (strategy bayes's wide dots).

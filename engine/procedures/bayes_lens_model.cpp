@@ -161,6 +161,26 @@ double BayesLensModel::tell(const Stimulus& s, bool yes) {
   const HypothesisProbabilities pr = hypothesis_probabilities();
   const std::vector<double> w = field_weights();
   const UniformLensQuestion q = uniform_question(s);
+  // The eye's offset is reweighed by this answer after the lens has taken it
+  // with the forced answers the offset's belief gave before it; the
+  // reweighing needs the answer's predictive without any clipping, mixed
+  // over the hypotheses (the first length scale's field), from before too.
+  const auto [only_test, only_ref] = clip_shares(s);
+  std::function<void()> reweigh_eye = [] {};
+  if (only_test > 0.0 || only_ref > 0.0) {
+    BinaryObservation free_obs = observation(fields_.front(), s, true);
+    free_obs.forced_yes = free_obs.forced_no = 0.0;
+    UniformLensQuestion free_q = q;
+    free_q.forced_yes = free_q.forced_no = 0.0;
+    const double p_free = pr.h0 * h0_->predictive_p_yes(free_q) + pr.h1 * fields_.front().predict(free_obs).p_yes +
+                          pr.h2 * h2_->predictive_p_yes(free_q);
+    const bool scan = s.task == Task::kScan;
+    const EyeOffsetFilter::Beam test = clip_beam(s.cell, catra::beam_radius_mm(proto_, s.dot_radius_px), scan);
+    const EyeOffsetFilter::Beam ref = scan ? test : clip_beam(s.reference_cell, beam_mm_, false);
+    reweigh_eye = [this, test, ref, scan, p_free, yes] {
+      eye_.update(test, scan ? nullptr : &ref, scan, p_free, BayesPopulation::kLapse, yes);
+    };
+  }
   // Each update returns log P(this answer | the answers before).
   double p1 = 0.0;
   for (std::size_t k = 0; k < fields_.size(); ++k) {
@@ -169,6 +189,7 @@ double BayesLensModel::tell(const Stimulus& s, bool yes) {
   const double p_yes0 = h0_->predictive_p_yes(q), p_yes2 = h2_->predictive_p_yes(q);
   h0_->update(q, yes);
   h2_->update(q, yes);
+  reweigh_eye();
   const double p_yes1 = yes ? p1 : 1.0 - p1;
   return std::clamp(pr.h0 * p_yes0 + pr.h1 * p_yes1 + pr.h2 * p_yes2, 0.0, 1.0);
 }
@@ -309,6 +330,36 @@ double BayesLensModel::position_noise(const GaussianField& g, const Stimulus& s,
   return std::max(0.0, second - mean * mean);
 }
 
+void BayesLensModel::advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm) {
+  if (recentred) {
+    eye_.recentre();
+  } else {
+    eye_.diffuse(drift_variance_per_min * std::max(0.0, t_s - eye_time_s_) / 60.0, bound_mm);
+  }
+  eye_time_s_ = std::max(eye_time_s_, t_s);
+  const double sd = eye_.rms_mm();
+  if (sd != offset_sd_mm_) blur_cache_.clear();
+  offset_sd_mm_ = sd;
+}
+
+EyeOffsetFilter::Beam BayesLensModel::clip_beam(Cell c, double beam_radius_mm, bool scan) const {
+  const auto key = std::make_tuple(c, beam_radius_mm, scan);
+  auto it = landing_cache_.find(key);
+  if (it == landing_cache_.end()) {
+    const double loss = scan ? scan_clip_loss() : match_clip_loss();
+    it = landing_cache_.emplace(key, clip_landing_mm(beam_radius_mm, pupil_.mean, glm::length(xy(c)), loss)).first;
+  }
+  return {xy(c), it->second};
+}
+
+std::pair<double, double> BayesLensModel::clip_shares(const Stimulus& s) const {
+  const bool scan = s.task == Task::kScan;
+  const EyeOffsetFilter::Beam test = clip_beam(s.cell, catra::beam_radius_mm(proto_, s.dot_radius_px), scan);
+  if (scan) return eye_.clip_shares(test, nullptr);
+  const EyeOffsetFilter::Beam ref = clip_beam(s.reference_cell, beam_mm_, false);
+  return eye_.clip_shares(test, &ref);
+}
+
 double BayesLensModel::test_phi(const Stimulus& s) const {
   const double r_f = catra::beam_radius_mm(proto_, s.dot_radius_px);
   return std::max(1e-6, pupil_share(r_f, pupil_.mean, glm::length(xy(s.cell))));
@@ -328,6 +379,7 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
     // eye-model.md 6, scan: delta = 1 - phi A; P(faded) = Phi((delta - theta) / sd).
     // theta, the person's threshold, enters linearly: zeta = -theta / sd.
     o.zeta.terms.emplace_back(theta_index_, -1.0 / fading_sd);
+    o.forced_yes = clip_shares(s).first;
     if (s.dot_radius_px == 0) {
       o.u = cell_form(s.cell);
       o.F = [L, phi_c, fading_sd](double f) { return (1.0 - phi_c * (1.0 - L.a(f))) / fading_sd; };
@@ -352,6 +404,8 @@ BinaryObservation BayesLensModel::observation(const GaussianField& g, const Stim
   o.zeta.terms.emplace_back(rho_index_, -kLn10 * (r_c * r_c - r_j * r_j) / weber);
   for (const auto& [n, w] : ref.terms) o.zeta.terms.emplace_back(n, cj * w / weber);
   o.zeta.offset = (known - link_.log_share(m_j) - cj * m_j) / weber;
+  // A clipped test loses the match, a clipped reference wins it for the test.
+  std::tie(o.forced_no, o.forced_yes) = clip_shares(s);
   if (s.dot_radius_px == 0) {
     o.u = cell_form(s.cell);
     o.F = [L, weber](double f) { return L.log_share(f) / weber; };
@@ -383,9 +437,10 @@ BayesLensModel::OwnEvidence BayesLensModel::own_match_evidence(const Stimulus& s
   const double scale = std::sqrt(1.0 + var_zeta);
   const double lapse = BayesPopulation::kLapse;
   // ln P(answer | eta_clear) - ln P(answer | eta_criterion), for either answer.
+  const double free = 1.0 - o.forced_yes - o.forced_no;
   auto ratio = [&](double eta_clear, double eta_crit, bool answer) {
     auto p = [&](double eta) {
-      const double p_yes = 0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale);
+      const double p_yes = o.forced_yes + free * (0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale));
       return answer ? p_yes : 1.0 - p_yes;
     };
     return std::log(p(eta_clear)) - std::log(p(eta_crit));
@@ -407,7 +462,10 @@ UniformLensQuestion BayesLensModel::uniform_question(const Stimulus& s) const {
   const double phi_c = test_phi(s);
   q.scan = s.task == Task::kScan;
   q.phi = phi_c;
+  // The forced answers of a clipped beam, as in observation().
+  if (q.scan) q.forced_yes = clip_shares(s).first;
   if (!q.scan) {
+    std::tie(q.forced_no, q.forced_yes) = clip_shares(s);
     const glm::dvec2 j_xy = xy(s.reference_cell);
     const double r_j = glm::length(j_xy);
     const double phi_j = std::max(1e-6, pupil_share(beam_mm_, pupil_.mean, r_j));

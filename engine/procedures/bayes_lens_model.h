@@ -12,9 +12,11 @@
 // puts them together.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <optional>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -22,6 +24,7 @@
 
 #include "engine/core/stimulus.h"
 #include "engine/optics/prototype.h"
+#include "engine/procedures/bayes_eye_offset.h"
 #include "engine/procedures/bayes_link.h"
 #include "engine/procedures/strategy.h"
 #include "engine/procedures/uniform_lens_hypothesis.h"
@@ -104,10 +107,18 @@ class BayesLensModel {
   // drift sweep (seed 4): no better in Dice (0.82-0.87 against 0.79-0.87),
   // worse in attenuation error at drift 0.1 (0.129 against 0.081), and the
   // planner four times slower (p95 180 ms on e7).
-  void set_offset_sd_mm(double sd_mm) {
-    if (sd_mm != offset_sd_mm_) blur_cache_.clear();
-    offset_sd_mm_ = sd_mm;
-  }
+  //
+  // The offset also carries beams near the rim into the iris: each answer's
+  // chance of a beam clipped enough to decide it (iris_clip_chance) enters
+  // its likelihood as a forced answer (a clipped scan beam "faded", a
+  // clipped test beam "reference brighter"), so a faded rim beam is not read
+  // as an opacity while a clear one still counts in full.
+  //
+  // The eye at the stimulus shown at session time `t_s`: re-centred, or
+  // wandered since the last call at `drift_variance_per_min` (per axis),
+  // never beyond `bound_mm` (EyeOffsetModel).
+  void advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm);
+  double offset_sd_mm() const { return offset_sd_mm_; }
   int field_answers() const { return field_answers_; }
 
   // The likelihood of a scan or brightness answer under field g (outcome
@@ -181,6 +192,15 @@ class BayesLensModel {
   // The weights of the test beam of stimulus s.
   std::vector<std::pair<int, double>> test_weights(const Stimulus& s) const;
   bool blurred() const { return offset_sd_mm_ > 0.25 * lattice_.stride * pitch_mm_; }
+  // The forced answers of stimulus s under the offset's belief: P(only the
+  // test clipped), P(only the reference clipped) (a scan: the second 0).
+  std::pair<double, double> clip_shares(const Stimulus& s) const;
+  // The beams of s as the offset filter sees them.
+  EyeOffsetFilter::Beam clip_beam(Cell c, double beam_radius_mm, bool scan) const;
+  // How much a clip takes before it decides an answer: a scan, at the
+  // population's fading threshold; a brightness match, two Weber fractions.
+  static double scan_clip_loss() { return BayesPopulation::kFadingThresholdMean; }
+  static double match_clip_loss() { return 1.0 - std::exp(-2.0 * BayesPopulation::weber()); }
 
   Prototype proto_;
   Estimate pupil_;
@@ -196,11 +216,16 @@ class BayesLensModel {
   std::optional<UniformLensHypothesis> h0_, h2_;
   int field_answers_ = 0;
   double offset_sd_mm_ = 0.0;
+  EyeOffsetFilter eye_;
+  double eye_time_s_ = 0.0;
   // Where a one-pixel beam at a cell may have landed under the current
   // offset SD (node weights): every candidate question reads them several
   // times per plan.
   const std::vector<std::pair<int, double>>& blur_at(Cell c) const;
   mutable std::map<Cell, std::vector<std::pair<int, double>>> blur_cache_;
+  // Landing distances beyond which a beam is clipped (clip_landing_mm), per
+  // (cell, beam radius, scan or match): fixed for the session.
+  mutable std::map<std::tuple<Cell, double, bool>, double> landing_cache_;
 };
 
 }  // namespace catra

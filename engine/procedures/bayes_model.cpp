@@ -154,7 +154,9 @@ double BayesModel::p_cataract() const {
   return std::clamp(pr.h2 + pr.h1 * m.p_large_h1(), 0.0, 1.0);
 }
 
-void BayesModel::set_offset_sd_mm(double sd_mm) { impl_->model.set_offset_sd_mm(sd_mm); }
+void BayesModel::advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm) {
+  impl_->model.advance_eye(t_s, recentred, drift_variance_per_min, bound_mm);
+}
 
 void BayesModel::tell(const Trial& trial) {
   Impl& m = *impl_;

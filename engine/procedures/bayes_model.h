@@ -25,9 +25,8 @@ class BayesModel {
   // The best question now, or nothing when a stopping rule holds.
   std::optional<Stimulus> plan(int trial_index);
   void tell(const Trial& trial);
-  // The per-axis SD of the eye's offset at the next answer told or planned
-  // (bayes_eye_offset.h).
-  void set_offset_sd_mm(double sd_mm);
+  // The eye at the stimulus shown at `t_s` (BayesLensModel::advance_eye).
+  void advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm);
   // Fills cells, summary and warnings.
   void fill(MapSet& maps) const;
   // Why plan() stopped ("" while it has not).

@@ -1,5 +1,6 @@
 #include "engine/procedures/bayes_strategy.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "engine/optics/geometry.h"
@@ -28,7 +29,7 @@ std::optional<Stimulus> BayesStrategy::next() {
     planned_ = s;
     return planned_;
   }
-  model_->set_offset_sd_mm(offset_.offset_sd_mm(last_time_s_));
+  model_->advance_eye(last_time_s_, false, offset_.drift_variance_per_min(last_time_s_), offset_.offset_bound_mm());
   planned_ = model_->plan(trials_told_);
   if (!planned_) done_ = true;
   return planned_;
@@ -49,7 +50,9 @@ void BayesStrategy::tell(const Trial& trial) {
     return;
   }
   // The answer was given where the eye was when the stimulus was shown.
-  model_->set_offset_sd_mm(offset_.offset_sd_mm(trial.session_time_s - trial.response.response_time_s));
+  const double shown_s = trial.session_time_s - trial.response.response_time_s;
+  model_->advance_eye(shown_s, trial.response.realigned, offset_.drift_variance_per_min(shown_s),
+                      offset_.offset_bound_mm());
   model_->tell(trial);
 }
 
@@ -67,10 +70,11 @@ MapSet BayesStrategy::maps() const {
     if (offset_.realignments() > 0) {
       char line[400];
       std::snprintf(line, sizeof line,
-                    "the eye drifted (%d realignments; about %.2f mm per sqrt(minute) from their rate): answers after "
-                    "the first count for less where the eye may have carried the beam across an edge (offset SD up to "
+                    "the eye drifted (%d realignments; about %.2f mm per sqrt(minute) from their rate): answers count "
+                    "for less where the eye may have carried the beam across an edge or into the iris (offset SD up to "
                     "%.2f mm); edges are placed no better than that",
-                    offset_.realignments(), offset_.drift_mm_per_sqrt_min(), EyeOffsetModel::kRealignThresholdMm / 2);
+                    offset_.realignments(), offset_.drift_mm_per_sqrt_min(),
+                    std::sqrt(EyeOffsetModel::kQuasiStationaryVariance) * offset_.offset_bound_mm());
       m.summary.warnings.push_back(line);
     }
   } else {

@@ -57,7 +57,8 @@ double UniformLensHypothesis::p_yes(const UniformLensQuestion& q, double a, doub
     // ln(B_i / B_j): the uniform attenuation cancels, Stiles-Crawford does not.
     eta = (q.log_known_ratio - rho * kLn10 * q.r2_difference_mm2) / model_.weber;
   }
-  return 0.5 * model_.lapse + (1.0 - model_.lapse) * planner::std_normal_cdf(eta);
+  const double free = 1.0 - q.forced_yes - q.forced_no;
+  return q.forced_yes + free * (0.5 * model_.lapse + (1.0 - model_.lapse) * planner::std_normal_cdf(eta));
 }
 
 double UniformLensHypothesis::predictive_p_yes(const UniformLensQuestion& q) const {

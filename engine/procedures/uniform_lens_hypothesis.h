@@ -21,6 +21,9 @@ struct UniformLensQuestion {
   // Brightness: ln(L_i / L_j) + ln(phi_i / phi_j), and r_i^2 - r_j^2 (mm^2).
   double log_known_ratio = 0.0;
   double r2_difference_mm2 = 0.0;
+  // Chances the answer is forced yes / no whatever the lens (a beam the
+  // iris clipped as the eye moved: BinaryObservation's forced answers).
+  double forced_yes = 0.0, forced_no = 0.0;
 };
 
 struct UniformLensModel {

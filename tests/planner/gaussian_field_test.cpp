@@ -47,7 +47,8 @@ Moments brute(double m, double v, const BinaryObservation& o) {
   double Z = 0.0, S = 0.0, SS = 0.0;
   const double sd = std::sqrt(v), h = sd * 1e-4;
   for (double x = m - 10 * sd; x <= m + 10 * sd; x += h) {
-    const double p = 0.5 * o.lapse + (1 - o.lapse) * std_normal_cdf(o.F(x) + o.zeta.offset);
+    const double free = 1 - o.forced_yes - o.forced_no;
+    const double p = o.forced_yes + free * (0.5 * o.lapse + (1 - o.lapse) * std_normal_cdf(o.F(x) + o.zeta.offset));
     const double l = (o.yes ? p : 1 - p) * std_normal_pdf((x - m) / sd) / sd * h;
     Z += l, S += l * x, SS += l * x * x;
   }
@@ -74,6 +75,40 @@ TEST(GaussianField, SharpNonlinearLikelihoodMatchesBruteForce) {
     GaussianField lin = one_d(-1.0, 2.5);
     lin.update(o, Update::kLinearised);
     EXPECT_GT(std::abs(lin.mean()[0] - b.mean), 0.05);
+  }
+}
+
+TEST(GaussianField, ForcedAnswersMixIntoTheLikelihood) {
+  // A beam the iris clips with chance q answers "faded" whatever the lens:
+  // P(yes) = q + (1 - q) (lapse / 2 + (1 - lapse) Phi(eta)). Against the
+  // brute-force integral, for both outcomes and forced answers either way;
+  // a forced "yes" leaves a "no" its full weight and weakens a "yes".
+  BinaryObservation o;
+  o.u.terms = {{0, 1.0}};
+  o.F = [](double f) { return (1.0 - 0.9 * std_normal_cdf(-f)) / 0.08 - 0.3 / 0.08; };
+  o.lapse = 0.04;
+  for (const auto& [q1, q0] : {std::pair{0.3, 0.0}, std::pair{0.0, 0.25}, std::pair{0.1, 0.2}}) {
+    o.forced_yes = q1, o.forced_no = q0;
+    for (bool yes : {true, false}) {
+      o.yes = yes;
+      GaussianField g = one_d(-1.2, 1.5);
+      const double log_z = g.update(o);
+      const Moments b = brute(-1.2, 1.5, o);
+      EXPECT_NEAR(std::exp(log_z), b.z, 1e-6);
+      EXPECT_NEAR(g.mean()[0], b.mean, 1e-4);
+      EXPECT_NEAR(g.covariance()(0, 0), b.var, 1e-4);
+      GaussianField free = one_d(-1.2, 1.5);
+      BinaryObservation unforced = o;
+      unforced.forced_yes = unforced.forced_no = 0.0;
+      free.update(unforced);
+      // The forced share of the observed answer makes it say less.
+      if ((yes ? q1 : q0) > 0.0) {
+        EXPECT_LT(std::abs(g.mean()[0] + 1.2), std::abs(free.mean()[0] + 1.2));
+      }
+    }
+    // The planner's coarse predictive carries the same mixture.
+    const Prediction p = one_d(-1.2, 1.5).predict(o);
+    EXPECT_NEAR(p.p_yes, brute(-1.2, 1.5, BinaryObservation{o.u, o.zeta, o.F, o.lapse, q1, q0, true, 0.0}).z, 2e-3);
   }
 }
 
