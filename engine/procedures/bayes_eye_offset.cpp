@@ -167,7 +167,27 @@ EyeOffsetFilter::EyeOffsetFilter() : step_mm_(2.0 * kHalfWidthMm / (kPointsPerAx
 void EyeOffsetFilter::recentre() {
   w_.assign(kPointsPerAxis * kPointsPerAxis, 0.0);
   w_[(kPointsPerAxis / 2) * kPointsPerAxis + kPointsPerAxis / 2] = 1.0;
+  support_mm_ = 0.0;
   pending_variance_mm2_ = 0.0;
+}
+
+// Weights below this are dropped (a clip chance of 1e-12 changes no answer).
+constexpr double kNegligible = 1e-12;
+
+void EyeOffsetFilter::normalise() {
+  double s = 0.0;
+  for (double x : w_) s += x;
+  if (!(s > 0.0)) return recentre();
+  const int n = kPointsPerAxis;
+  support_mm_ = 0.0;
+  for (int iy = 0; iy < n; ++iy) {
+    for (int ix = 0; ix < n; ++ix) {
+      double& w = w_[iy * n + ix];
+      w /= s;
+      if (w < kNegligible) w = 0.0;
+      if (w > 0.0) support_mm_ = std::max(support_mm_, std::hypot(coordinate(ix), coordinate(iy)));
+    }
+  }
 }
 
 void EyeOffsetFilter::diffuse(double variance_mm2, double bound_mm) {
@@ -204,10 +224,7 @@ void EyeOffsetFilter::diffuse(double variance_mm2, double bound_mm) {
       w_[iy * n + ix] = std::hypot(coordinate(ix), coordinate(iy)) < bound_mm ? acc : 0.0;
     }
   }
-  double s = 0.0;
-  for (double x : w_) s += x;
-  if (s <= 0.0) return recentre();
-  for (double& x : w_) x /= s;
+  normalise();
 }
 
 bool EyeOffsetFilter::clipped(const Beam& b, int ix, int iy) const {
@@ -216,10 +233,9 @@ bool EyeOffsetFilter::clipped(const Beam& b, int ix, int iy) const {
 }
 
 std::pair<double, double> EyeOffsetFilter::clip_shares(const Beam& test, const Beam* reference) const {
-  // No offset on the grid reaches the landing distance: nothing to sum.
-  const double reach = kHalfWidthMm * std::sqrt(2.0);
-  const bool test_can = glm::length(test.cell_xy) + reach > test.landing_mm;
-  const bool ref_can = reference && glm::length(reference->cell_xy) + reach > reference->landing_mm;
+  // No offset the belief holds reaches the landing distance: nothing to sum.
+  const bool test_can = can_clip(test);
+  const bool ref_can = reference && can_clip(*reference);
   if (!test_can && !ref_can) return {0.0, 0.0};
   const int n = kPointsPerAxis;
   double only_test = 0.0, only_ref = 0.0;
@@ -238,12 +254,10 @@ std::pair<double, double> EyeOffsetFilter::clip_shares(const Beam& test, const B
 
 void EyeOffsetFilter::update(const Beam& test, const Beam* reference, bool scan, double p_free_yes, double lapse,
                              bool yes) {
-  const double reach = kHalfWidthMm * std::sqrt(2.0);
-  const bool test_can = glm::length(test.cell_xy) + reach > test.landing_mm;
-  const bool ref_can = reference && glm::length(reference->cell_xy) + reach > reference->landing_mm;
+  const bool test_can = can_clip(test);
+  const bool ref_can = reference && can_clip(*reference);
   if (!test_can && !ref_can) return;  // the answer says nothing of the offset
   const int n = kPointsPerAxis;
-  double s = 0.0;
   for (int iy = 0; iy < n; ++iy) {
     for (int ix = 0; ix < n; ++ix) {
       double& w = w_[iy * n + ix];
@@ -254,11 +268,9 @@ void EyeOffsetFilter::update(const Beam& test, const Beam* reference, bool scan,
       if (scan ? t : (t && !r)) p_yes = scan ? 1.0 - 0.5 * lapse : 0.5 * lapse;
       if (!scan && r && !t) p_yes = 1.0 - 0.5 * lapse;
       w *= yes ? p_yes : 1.0 - p_yes;
-      s += w;
     }
   }
-  if (s <= 0.0) return recentre();
-  for (double& x : w_) x /= s;
+  normalise();
 }
 
 double EyeOffsetFilter::rms_mm() const {

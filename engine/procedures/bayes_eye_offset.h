@@ -42,6 +42,7 @@
 #include <utility>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
 #include "engine/core/stimulus.h"
@@ -138,9 +139,16 @@ class EyeOffsetFilter {
 
  private:
   bool clipped(const Beam& b, int ix, int iy) const;
+  // Whether some offset in the belief's support lands the beam beyond its
+  // landing distance (else nothing to sum).
+  bool can_clip(const Beam& b) const { return glm::length(b.cell_xy) + support_mm_ > b.landing_mm; }
+  // Normalises and finds the support's radius; a belief with no mass left
+  // is re-centred.
+  void normalise();
   double coordinate(int k) const { return -kHalfWidthMm + k * step_mm_; }
   double step_mm_;
   std::vector<double> w_;  // kPointsPerAxis^2, row-major (iy, ix)
+  double support_mm_ = 0.0;  // the largest |d| with weight above kNegligible
   double pending_variance_mm2_ = 0.0;
 };
 

@@ -179,6 +179,7 @@ double BayesLensModel::tell(const Stimulus& s, bool yes) {
     const EyeOffsetFilter::Beam ref = scan ? test : clip_beam(s.reference_cell, beam_mm_, false);
     reweigh_eye = [this, test, ref, scan, p_free, yes] {
       eye_.update(test, scan ? nullptr : &ref, scan, p_free, BayesPopulation::kLapse, yes);
+      clip_cache_.clear();
     };
   }
   // Each update returns log P(this answer | the answers before).
@@ -337,6 +338,7 @@ void BayesLensModel::advance_eye(double t_s, bool recentred, double drift_varian
     eye_.diffuse(drift_variance_per_min * std::max(0.0, t_s - eye_time_s_) / 60.0, bound_mm);
   }
   eye_time_s_ = std::max(eye_time_s_, t_s);
+  clip_cache_.clear();
   const double sd = eye_.rms_mm();
   if (sd != offset_sd_mm_) blur_cache_.clear();
   offset_sd_mm_ = sd;
@@ -354,10 +356,19 @@ EyeOffsetFilter::Beam BayesLensModel::clip_beam(Cell c, double beam_radius_mm, b
 
 std::pair<double, double> BayesLensModel::clip_shares(const Stimulus& s) const {
   const bool scan = s.task == Task::kScan;
-  const EyeOffsetFilter::Beam test = clip_beam(s.cell, catra::beam_radius_mm(proto_, s.dot_radius_px), scan);
-  if (scan) return eye_.clip_shares(test, nullptr);
-  const EyeOffsetFilter::Beam ref = clip_beam(s.reference_cell, beam_mm_, false);
-  return eye_.clip_shares(test, &ref);
+  const double beam = catra::beam_radius_mm(proto_, s.dot_radius_px);
+  const auto key = std::make_tuple(s.cell, beam, scan, scan ? s.cell : s.reference_cell);
+  auto it = clip_cache_.find(key);
+  if (it != clip_cache_.end()) return it->second;
+  const EyeOffsetFilter::Beam test = clip_beam(s.cell, beam, scan);
+  std::pair<double, double> shares;
+  if (scan) {
+    shares = eye_.clip_shares(test, nullptr);
+  } else {
+    const EyeOffsetFilter::Beam ref = clip_beam(s.reference_cell, beam_mm_, false);
+    shares = eye_.clip_shares(test, &ref);
+  }
+  return clip_cache_.emplace(key, shares).first->second;
 }
 
 double BayesLensModel::test_phi(const Stimulus& s) const {

@@ -109,10 +109,11 @@ class BayesLensModel {
   // planner four times slower (p95 180 ms on e7).
   //
   // The offset also carries beams near the rim into the iris: each answer's
-  // chance of a beam clipped enough to decide it (iris_clip_chance) enters
-  // its likelihood as a forced answer (a clipped scan beam "faded", a
-  // clipped test beam "reference brighter"), so a faded rim beam is not read
-  // as an opacity while a clear one still counts in full.
+  // chance of a beam clipped enough to decide it (EyeOffsetFilter's share of
+  // offsets that land it beyond clip_landing_mm) enters its likelihood as a
+  // forced answer (a clipped scan beam "faded", a clipped test beam
+  // "reference brighter"), so a faded rim beam is not read as an opacity
+  // while a clear one still counts in full.
   //
   // The eye at the stimulus shown at session time `t_s`: re-centred, or
   // wandered since the last call at `drift_variance_per_min` (per axis),
@@ -226,6 +227,9 @@ class BayesLensModel {
   // Landing distances beyond which a beam is clipped (clip_landing_mm), per
   // (cell, beam radius, scan or match): fixed for the session.
   mutable std::map<std::tuple<Cell, double, bool>, double> landing_cache_;
+  // clip_shares of the current belief, per (test cell, its beam radius,
+  // scan, reference cell): a plan scores many luminances of one pair.
+  mutable std::map<std::tuple<Cell, double, bool, Cell>, std::pair<double, double>> clip_cache_;
 };
 
 }  // namespace catra
