@@ -80,8 +80,8 @@ struct AnswerMix {
 AnswerMix answer_mix(const BinaryObservation& obs, bool yes) {
   const double free = 1.0 - obs.forced_yes - obs.forced_no;
   AnswerMix m;
-  m.base = (yes ? obs.forced_yes : obs.forced_no) + free * 0.5 * obs.lapse;
-  m.scale = free * (1.0 - obs.lapse);
+  m.base = 0.5 * obs.lapse + (1.0 - obs.lapse) * (yes ? obs.forced_yes : obs.forced_no);
+  m.scale = (1.0 - obs.lapse) * free;
   return m;
 }
 

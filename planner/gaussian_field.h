@@ -9,11 +9,12 @@
 // Every answer's likelihood depends on z through two linear projections,
 //
 //   eta = F(u) + zeta,   u = a.z + a0,   zeta = b.z + b0,
-//   P(y = 1 | z) = q1 + (1 - q1 - q0) (lapse / 2 + (1 - lapse) Phi(eta))
+//   P(y = 1 | z) = lapse / 2 + (1 - lapse) (q1 + (1 - q1 - q0) Phi(eta))
 //
 // (y = 0: 1 - that), q1 and q0 the chances that something outside z forces
 // the answer yes or no (a beam the iris clipped because the eye moved:
-// strategy bayes's eye drift); both 0 for most answers.
+// strategy bayes's eye drift; a forced answer lapses like any other); both 0
+// for most answers.
 //
 // with F a smooth scalar function (the task's psychometric argument as a
 // function of the primary unknown, e.g. a cell's latent opacity) and zeta the

@@ -89,9 +89,19 @@ void EyeOffsetModel::tell(const Trial& trial) {
   const double stretch_min = (t_s - last_realign_s_) / 60.0;
   ++realignments_;
   last_realign_s_ = t_s;
-  for (Point& p : points_) {
-    const double f = exit_density(p.drift, p.threshold_mm, stretch_min);
-    p.log_base += f > 0.0 ? std::log(f) : -std::numeric_limits<double>::infinity();
+  // A stretch too short for any walk on the grid to leave its disc (a
+  // realignment logged at the moment of the last one) says nothing the
+  // grid can hold: every density 0. It is left out rather than zeroing the
+  // posterior.
+  std::vector<double> f(points_.size());
+  bool any = false;
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    f[k] = exit_density(points_[k].drift, points_[k].threshold_mm, stretch_min);
+    any = any || f[k] > 0.0;
+  }
+  if (!any) return;
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    points_[k].log_base += f[k] > 0.0 ? std::log(f[k]) : -std::numeric_limits<double>::infinity();
   }
 }
 
@@ -102,6 +112,12 @@ std::vector<double> EyeOffsetModel::posterior_weights(double open_minutes) const
     const double s = survival(points_[k].drift, points_[k].threshold_mm, open_minutes);
     w[k] = s > 0.0 ? points_[k].log_base + std::log(s) : -std::numeric_limits<double>::infinity();
     mx = std::max(mx, w[k]);
+  }
+  if (!std::isfinite(mx)) {
+    // No point survives the open stretch (hours of calm after a realignment
+    // under the fastest walks only): the completed stretches alone.
+    for (std::size_t k = 0; k < points_.size(); ++k) w[k] = points_[k].log_base;
+    mx = *std::max_element(w.begin(), w.end());
   }
   double total = 0.0;
   for (double& x : w) total += (x = std::isfinite(x) ? std::exp(x - mx) : 0.0);
@@ -115,13 +131,6 @@ double EyeOffsetModel::drift_mm_per_sqrt_min() const {
   double d = 0.0;
   for (std::size_t k = 0; k < points_.size(); ++k) d += w[k] * points_[k].drift;
   return d;
-}
-
-double EyeOffsetModel::drift_variance_per_min(double t_s) const {
-  const std::vector<double> w = posterior_weights(std::max(0.0, t_s - last_realign_s_) / 60.0);
-  double v = 0.0;
-  for (std::size_t k = 0; k < points_.size(); ++k) v += w[k] * points_[k].drift * points_[k].drift;
-  return v;
 }
 
 double EyeOffsetModel::offset_bound_mm() const {

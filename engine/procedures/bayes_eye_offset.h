@@ -69,9 +69,6 @@ class EyeOffsetModel {
   // Per-axis SD (mm) of the eye's offset at an answer given at session time
   // `t_s` (seconds), from what was told so far and the calm since.
   double offset_sd_mm(double t_s) const;
-  // E[D^2] (mm^2 per minute, per axis) at an answer given at `t_s`: the
-  // rate at which EyeOffsetFilter diffuses.
-  double drift_variance_per_min(double t_s) const;
   // The posterior mean of D (mm per sqrt(minute)) at the last realignment
   // (the warning's figure); 0 before any.
   double drift_mm_per_sqrt_min() const;
@@ -101,9 +98,10 @@ class EyeOffsetModel {
 // "one offset per re-centring epoch"): consecutive answers share the offset,
 // so a beam near the rim that fades again and again while the eye has
 // wandered that way is explained by one offset, not by as many opacities.
-// Between answers the belief diffuses (per-axis variance E[D^2] per minute,
-// from EyeOffsetModel); a realignment puts it back at 0; the ring breaks at
-// the bound, so no mass lies beyond it; each answer reweighs it by the
+// Between answers the belief diffuses by what EyeOffsetModel's marginal
+// spread adds since the last re-centring (the walk averaged over D's and
+// r's posterior, the calm included); a realignment puts it back at 0; the
+// ring breaks at the bound, so no mass lies beyond it; each answer reweighs it by the
 // answer's likelihood at each offset: a beam the offset carries into the
 // iris (its share inside the pupil falls by the loss that decides the
 // answer, phi of eye-model.md 6 at the landing point) gives the forced

@@ -164,16 +164,20 @@ double BayesLensModel::tell(const Stimulus& s, bool yes) {
   // The eye's offset is reweighed by this answer after the lens has taken it
   // with the forced answers the offset's belief gave before it; the
   // reweighing needs the answer's predictive without any clipping, mixed
-  // over the hypotheses (the first length scale's field), from before too.
+  // over the hypotheses and the length scales, from before too.
   const auto [only_test, only_ref] = clip_shares(s);
   std::function<void()> reweigh_eye = [] {};
   if (only_test > 0.0 || only_ref > 0.0) {
-    BinaryObservation free_obs = observation(fields_.front(), s, true);
-    free_obs.forced_yes = free_obs.forced_no = 0.0;
+    double p_free_h1 = 0.0;
+    for (std::size_t k = 0; k < fields_.size(); ++k) {
+      BinaryObservation free_obs = observation(fields_[k], s, true);
+      free_obs.forced_yes = free_obs.forced_no = 0.0;
+      p_free_h1 += w[k] * fields_[k].predict(free_obs).p_yes;
+    }
     UniformLensQuestion free_q = q;
     free_q.forced_yes = free_q.forced_no = 0.0;
-    const double p_free = pr.h0 * h0_->predictive_p_yes(free_q) + pr.h1 * fields_.front().predict(free_obs).p_yes +
-                          pr.h2 * h2_->predictive_p_yes(free_q);
+    const double p_free =
+        pr.h0 * h0_->predictive_p_yes(free_q) + pr.h1 * p_free_h1 + pr.h2 * h2_->predictive_p_yes(free_q);
     const bool scan = s.task == Task::kScan;
     const EyeOffsetFilter::Beam test = clip_beam(s.cell, catra::beam_radius_mm(proto_, s.dot_radius_px), scan);
     const EyeOffsetFilter::Beam ref = scan ? test : clip_beam(s.reference_cell, beam_mm_, false);
@@ -331,13 +335,17 @@ double BayesLensModel::position_noise(const GaussianField& g, const Stimulus& s,
   return std::max(0.0, second - mean * mean);
 }
 
-void BayesLensModel::advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm) {
+void BayesLensModel::advance_eye(bool recentred, double offset_variance_mm2, double bound_mm) {
   if (recentred) {
     eye_.recentre();
-  } else {
-    eye_.diffuse(drift_variance_per_min * std::max(0.0, t_s - eye_time_s_) / 60.0, bound_mm);
+    eye_variance_mm2_ = 0.0;
+  } else if (offset_variance_mm2 > eye_variance_mm2_) {
+    // The belief takes on the spread the marginal model adds; where a calm
+    // stretch lowers the marginal (fast walks ruled out) it keeps what it
+    // has, which the answers may have narrowed already.
+    eye_.diffuse(offset_variance_mm2 - eye_variance_mm2_, bound_mm);
+    eye_variance_mm2_ = offset_variance_mm2;
   }
-  eye_time_s_ = std::max(eye_time_s_, t_s);
   clip_cache_.clear();
   const double sd = eye_.rms_mm();
   if (sd != offset_sd_mm_) blur_cache_.clear();
@@ -451,7 +459,7 @@ BayesLensModel::OwnEvidence BayesLensModel::own_match_evidence(const Stimulus& s
   const double free = 1.0 - o.forced_yes - o.forced_no;
   auto ratio = [&](double eta_clear, double eta_crit, bool answer) {
     auto p = [&](double eta) {
-      const double p_yes = o.forced_yes + free * (0.5 * lapse + (1.0 - lapse) * std_normal_cdf(eta / scale));
+      const double p_yes = 0.5 * lapse + (1.0 - lapse) * (o.forced_yes + free * std_normal_cdf(eta / scale));
       return answer ? p_yes : 1.0 - p_yes;
     };
     return std::log(p(eta_clear)) - std::log(p(eta_crit));

@@ -115,10 +115,12 @@ class BayesLensModel {
   // "reference brighter"), so a faded rim beam is not read as an opacity
   // while a clear one still counts in full.
   //
-  // The eye at the stimulus shown at session time `t_s`: re-centred, or
-  // wandered since the last call at `drift_variance_per_min` (per axis),
-  // never beyond `bound_mm` (EyeOffsetModel).
-  void advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm);
+  // The eye at the next stimulus: re-centred, or wandered since the last
+  // re-centring so that its per-axis variance before any answer reweighed
+  // it is `offset_variance_mm2` (EyeOffsetModel::offset_sd_mm squared: the
+  // walk averaged over the drift's and the threshold's posterior, each
+  // capped by its own threshold), never beyond `bound_mm`.
+  void advance_eye(bool recentred, double offset_variance_mm2, double bound_mm);
   double offset_sd_mm() const { return offset_sd_mm_; }
   int field_answers() const { return field_answers_; }
 
@@ -218,7 +220,7 @@ class BayesLensModel {
   int field_answers_ = 0;
   double offset_sd_mm_ = 0.0;
   EyeOffsetFilter eye_;
-  double eye_time_s_ = 0.0;
+  double eye_variance_mm2_ = 0.0;  // the marginal variance the belief has taken on
   // Where a one-pixel beam at a cell may have landed under the current
   // offset SD (node weights): every candidate question reads them several
   // times per plan.

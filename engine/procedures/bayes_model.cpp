@@ -154,8 +154,8 @@ double BayesModel::p_cataract() const {
   return std::clamp(pr.h2 + pr.h1 * m.p_large_h1(), 0.0, 1.0);
 }
 
-void BayesModel::advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm) {
-  impl_->model.advance_eye(t_s, recentred, drift_variance_per_min, bound_mm);
+void BayesModel::advance_eye(bool recentred, double offset_variance_mm2, double bound_mm) {
+  impl_->model.advance_eye(recentred, offset_variance_mm2, bound_mm);
 }
 
 void BayesModel::tell(const Trial& trial) {

@@ -25,8 +25,8 @@ class BayesModel {
   // The best question now, or nothing when a stopping rule holds.
   std::optional<Stimulus> plan(int trial_index);
   void tell(const Trial& trial);
-  // The eye at the stimulus shown at `t_s` (BayesLensModel::advance_eye).
-  void advance_eye(double t_s, bool recentred, double drift_variance_per_min, double bound_mm);
+  // The eye at the next stimulus (BayesLensModel::advance_eye).
+  void advance_eye(bool recentred, double offset_variance_mm2, double bound_mm);
   // Fills cells, summary and warnings.
   void fill(MapSet& maps) const;
   // Why plan() stopped ("" while it has not).

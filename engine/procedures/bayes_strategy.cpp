@@ -29,7 +29,8 @@ std::optional<Stimulus> BayesStrategy::next() {
     planned_ = s;
     return planned_;
   }
-  model_->advance_eye(last_time_s_, false, offset_.drift_variance_per_min(last_time_s_), offset_.offset_bound_mm());
+  const double sd_mm = offset_.offset_sd_mm(last_time_s_);
+  model_->advance_eye(false, sd_mm * sd_mm, offset_.offset_bound_mm());
   planned_ = model_->plan(trials_told_);
   if (!planned_) done_ = true;
   return planned_;
@@ -50,9 +51,8 @@ void BayesStrategy::tell(const Trial& trial) {
     return;
   }
   // The answer was given where the eye was when the stimulus was shown.
-  const double shown_s = trial.session_time_s - trial.response.response_time_s;
-  model_->advance_eye(shown_s, trial.response.realigned, offset_.drift_variance_per_min(shown_s),
-                      offset_.offset_bound_mm());
+  const double sd_mm = offset_.offset_sd_mm(trial.session_time_s - trial.response.response_time_s);
+  model_->advance_eye(trial.response.realigned, sd_mm * sd_mm, offset_.offset_bound_mm());
   model_->tell(trial);
 }
 

@@ -58,7 +58,7 @@ double UniformLensHypothesis::p_yes(const UniformLensQuestion& q, double a, doub
     eta = (q.log_known_ratio - rho * kLn10 * q.r2_difference_mm2) / model_.weber;
   }
   const double free = 1.0 - q.forced_yes - q.forced_no;
-  return q.forced_yes + free * (0.5 * model_.lapse + (1.0 - model_.lapse) * planner::std_normal_cdf(eta));
+  return 0.5 * model_.lapse + (1.0 - model_.lapse) * (q.forced_yes + free * planner::std_normal_cdf(eta));
 }
 
 double UniformLensHypothesis::predictive_p_yes(const UniformLensQuestion& q) const {

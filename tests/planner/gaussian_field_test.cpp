@@ -2,6 +2,7 @@
 // independent brute-force integration.
 #include <cmath>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "planner/gaussian_field.h"
@@ -48,7 +49,7 @@ Moments brute(double m, double v, const BinaryObservation& o) {
   const double sd = std::sqrt(v), h = sd * 1e-4;
   for (double x = m - 10 * sd; x <= m + 10 * sd; x += h) {
     const double free = 1 - o.forced_yes - o.forced_no;
-    const double p = o.forced_yes + free * (0.5 * o.lapse + (1 - o.lapse) * std_normal_cdf(o.F(x) + o.zeta.offset));
+    const double p = 0.5 * o.lapse + (1 - o.lapse) * (o.forced_yes + free * std_normal_cdf(o.F(x) + o.zeta.offset));
     const double l = (o.yes ? p : 1 - p) * std_normal_pdf((x - m) / sd) / sd * h;
     Z += l, S += l * x, SS += l * x * x;
   }
@@ -109,6 +110,45 @@ TEST(GaussianField, ForcedAnswersMixIntoTheLikelihood) {
     // The planner's coarse predictive carries the same mixture.
     const Prediction p = one_d(-1.2, 1.5).predict(o);
     EXPECT_NEAR(p.p_yes, brute(-1.2, 1.5, BinaryObservation{o.u, o.zeta, o.F, o.lapse, q1, q0, true, 0.0}).z, 2e-3);
+  }
+}
+
+TEST(GaussianField, ForcedAnswersWithALinearPartMatchBruteForce) {
+  // The same mixture with zeta carrying a second, correlated unknown (the
+  // moment terms of zeta under the tilt): against a 2-D brute-force integral.
+  Eigen::Vector2d m(-1.0, 0.3);
+  Eigen::Matrix2d c;
+  c << 1.2, 0.4, 0.4, 0.8;
+  BinaryObservation o;
+  o.u.terms = {{0, 1.0}};
+  o.zeta.terms = {{1, 1.0 / 0.5}};
+  o.F = [](double f) { return (1.0 - 0.9 * std_normal_cdf(-f)) / 0.08 - 0.3 / 0.08; };
+  o.lapse = 0.04;
+  o.forced_yes = 0.2, o.forced_no = 0.1;
+  const Eigen::Matrix2d L = c.llt().matrixL();
+  for (bool yes : {true, false}) {
+    o.yes = yes;
+    GaussianField g(m, c);
+    const double log_z = g.update(o);
+    // Brute force on a standard-normal grid mapped through the Cholesky factor.
+    double Z = 0, S0 = 0, S1 = 0, S00 = 0, S11 = 0, S01 = 0;
+    const double h = 0.01;
+    for (double a = -7; a <= 7; a += h) {
+      for (double b = -7; b <= 7; b += h) {
+        const Eigen::Vector2d z = m + L * Eigen::Vector2d(a, b);
+        const double free = 1 - o.forced_yes - o.forced_no;
+        const double p = 0.5 * o.lapse + (1 - o.lapse) * (o.forced_yes + free * std_normal_cdf(o.F(z[0]) + z[1] / 0.5));
+        const double l = (yes ? p : 1 - p) * std_normal_pdf(a) * std_normal_pdf(b) * h * h;
+        Z += l, S0 += l * z[0], S1 += l * z[1], S00 += l * z[0] * z[0], S11 += l * z[1] * z[1], S01 += l * z[0] * z[1];
+      }
+    }
+    const double m0 = S0 / Z, m1 = S1 / Z;
+    EXPECT_NEAR(std::exp(log_z), Z, 1e-5);
+    EXPECT_NEAR(g.mean()[0], m0, 2e-3);
+    EXPECT_NEAR(g.mean()[1], m1, 2e-3);
+    EXPECT_NEAR(g.covariance()(0, 0), S00 / Z - m0 * m0, 3e-3);
+    EXPECT_NEAR(g.covariance()(1, 1), S11 / Z - m1 * m1, 3e-3);
+    EXPECT_NEAR(g.covariance()(0, 1), S01 / Z - m0 * m1, 3e-3);
   }
 }
 

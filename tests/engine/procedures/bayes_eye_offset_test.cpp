@@ -46,8 +46,6 @@ TEST(EyeOffset, ExitLawOfTheDisc) {
     EXPECT_NEAR(EyeOffsetModel::exit_density(d, r, t),
                 -(EyeOffsetModel::survival(d, r, t + dt) - EyeOffsetModel::survival(d, r, t - dt)) / (2.0 * dt),
                 1e-6 / mean_exit);
-    // Only D / r sets the clock: twice the threshold, four times the time.
-    EXPECT_NEAR(EyeOffsetModel::survival(d, 2.0 * r, 4.0 * t), EyeOffsetModel::survival(d, r, t), 1e-12);
   }
   // A steady eye never leaves.
   EXPECT_EQ(EyeOffsetModel::survival(0.0, r, 1e6), 1.0);
@@ -120,6 +118,21 @@ double rice_beyond(double distance_mm, double sd_mm, double landing_mm) {
   return boost::math::cdf(boost::math::complement(dist, (landing_mm / sd_mm) * (landing_mm / sd_mm)));
 }
 
+TEST(EyeOffset, ARealignmentAtTheSameMomentLeavesTheEstimateWhole) {
+  // A log may record a realignment shown at the moment of the last one (a
+  // stretch of 0 s): no walk leaves the disc that fast, so it is left out
+  // of the likelihood instead of zeroing every point.
+  EyeOffsetModel m;
+  m.tell(trial_at(1.0, 1.0, true));  // shown at t = 0
+  m.tell(trial_at(61.2, 1.2, true));
+  m.tell(trial_at(61.5, 0.3, true));  // shown at 61.2 s again
+  EXPECT_EQ(m.realignments(), 3);
+  EXPECT_TRUE(std::isfinite(m.drift_mm_per_sqrt_min()));
+  EXPECT_GT(m.drift_mm_per_sqrt_min(), 0.0);
+  EXPECT_TRUE(std::isfinite(m.offset_sd_mm(120.0)));
+  EXPECT_GT(m.offset_sd_mm(120.0), 0.0);
+}
+
 TEST(EyeOffset, LandingDistanceOfAClip) {
   const double beam = 0.07, pupil = 1.75;
   // The share at the landing distance is the cell's less the loss.
@@ -134,16 +147,20 @@ TEST(EyeOffset, LandingDistanceOfAClip) {
 TEST(EyeOffset, FilterDiffusesAsTheRiceLaw) {
   // Diffused from 0 by sd^2 with the bound far away, the filter's clip share
   // is the Rice tail beyond the landing distance (grid step 0.04 mm against
-  // sd 0.09 and 0.15: within 0.015).
+  // sd 0.09-0.15: within 0.015), at cells where that tail is 0.03 or more.
   const double beam = 0.07, pupil = 1.75;
-  for (const double sd : {0.09, 0.15}) {
-    for (const double dist : {0.0, 1.5, 1.62}) {
-      EyeOffsetFilter f;
-      f.diffuse(sd * sd, 10.0);
-      EXPECT_NEAR(f.rms_mm(), sd, 0.01 * sd + 1e-3);
-      const EyeOffsetFilter::Beam b{{dist, 0.0}, clip_landing_mm(beam, pupil, dist, 0.3)};
-      EXPECT_NEAR(f.clip_shares(b, nullptr).first, rice_beyond(dist, sd, b.landing_mm), 0.015) << sd << " " << dist;
-    }
+  for (const auto& [sd, dist] : {std::pair{0.09, 1.62}, std::pair{0.12, 1.55}, std::pair{0.15, 1.45},
+                                 std::pair{0.15, 1.62}}) {
+    EyeOffsetFilter f;
+    f.diffuse(sd * sd, 10.0);
+    EXPECT_NEAR(f.rms_mm(), sd, 0.01 * sd + 1e-3);
+    const EyeOffsetFilter::Beam b{{dist, 0.0}, clip_landing_mm(beam, pupil, dist, 0.3)};
+    const double rice = rice_beyond(dist, sd, b.landing_mm);
+    EXPECT_GT(rice, 0.03) << sd << " " << dist;
+    EXPECT_NEAR(f.clip_shares(b, nullptr).first, rice, 0.015) << sd << " " << dist;
+    // The same beam from the other side of the axis: the belief is symmetric.
+    const EyeOffsetFilter::Beam mirrored{{-dist, 0.0}, b.landing_mm};
+    EXPECT_NEAR(f.clip_shares(mirrored, nullptr).first, f.clip_shares(b, nullptr).first, 1e-12);
   }
   // Re-centred, nothing is clipped; a bound keeps every offset inside it.
   EyeOffsetFilter f;

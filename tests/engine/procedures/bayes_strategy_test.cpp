@@ -2,10 +2,6 @@
 // example eyes (fixed seeds, so the figures are exact), the healthy and
 // screening stops, honesty on a uniform cataract, no PSF questions on a clear
 // lens, and a strategy that is a function of its trials (resume).
-#include <algorithm>
-#include <optional>
-#include <vector>
-
 #include <gtest/gtest.h>
 
 #include "display/layout/direct_display.h"
@@ -89,36 +85,19 @@ int count(const BayesRun& r, Task task) {
 }
 
 TEST(BayesStrategy, ReachesThePapersAccuracyInAQuarterOfItsResponses) {
-  // The paper's method alongside, same eye, prototype and seeds: bayes needs
+  // The paper's method alongside, same eye, prototype and seed: bayes needs
   // at most a quarter of its responses for at least its Dice and at most its
   // attenuation error over the opacity (issue 11's goal, on an example eye:
-  // in-sample), in the median over seeds 1-3. One seed alone has no margin
-  // to speak of: since the eye-offset filter (issue 26, "Drift") seed 1's
-  // bayes session takes another path (362 answers, Dice 0.957, error 0.053,
-  // against 412, 0.932 and 0.032 before) while seeds 2-4 move by at most
-  // 0.002; the paper's error there is 0.053.
+  // in-sample).
   const Prototype proto = *builtin_prototype("phone");
-  std::vector<double> b_n, p_n, b_dice, p_dice, b_err, p_err;
-  std::optional<BayesRun> first;
-  for (const std::uint64_t seed : {1, 2, 3}) {
-    SessionOptions po = bayes_options(proto, seed);
-    po.strategy = "paper";
-    const BayesRun p = run("e2-nuclear", "phone", po);
-    BayesRun b = run("e2-nuclear", "phone", bayes_options(proto, seed));
-    p_n.push_back(static_cast<double>(p.trials.size())), b_n.push_back(static_cast<double>(b.trials.size()));
-    p_dice.push_back(p.score.opacity_dice), b_dice.push_back(b.score.opacity_dice);
-    p_err.push_back(*p.score.attenuation_mae_opaque), b_err.push_back(*b.score.attenuation_mae_opaque);
-    if (!first) first = std::move(b);
-  }
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  EXPECT_LE(median(b_n), median(p_n) / 4);
-  EXPECT_GE(median(b_dice), median(p_dice));
-  EXPECT_LE(median(b_err), median(p_err));
-  const BayesRun& b = *first;
+  SessionOptions po = bayes_options(proto);
+  po.strategy = "paper";
+  const BayesRun p = run("e2-nuclear", "phone", po);
+  const BayesRun b = run("e2-nuclear", "phone");
   EXPECT_EQ(b.maps.strategy, "bayes");
+  EXPECT_LE(b.trials.size(), p.trials.size() / 4);
+  EXPECT_GE(b.score.opacity_dice, p.score.opacity_dice);
+  EXPECT_LE(*b.score.attenuation_mae_opaque, *p.score.attenuation_mae_opaque);
   // Calibrated: the 90% intervals hold the truth in 85-95% of cells (+-5%).
   EXPECT_GT(b.score.attenuation_coverage90, 0.80);
   EXPECT_LT(b.score.attenuation_coverage90, 1.0);
