@@ -80,6 +80,7 @@ EyeOffsetModel::EyeOffsetModel() {
       points_.push_back({d, r, std::log((1.0 - kSteadyShare) / kDriftPoints / kThresholdPoints)});
     }
   }
+  offset_bound_mm_ = threshold_upper_point_mm();
 }
 
 void EyeOffsetModel::tell(const Trial& trial) {
@@ -103,6 +104,7 @@ void EyeOffsetModel::tell(const Trial& trial) {
   for (std::size_t k = 0; k < points_.size(); ++k) {
     points_[k].log_base += f[k] > 0.0 ? std::log(f[k]) : -std::numeric_limits<double>::infinity();
   }
+  offset_bound_mm_ = threshold_upper_point_mm();
 }
 
 std::vector<double> EyeOffsetModel::posterior_weights(double open_minutes) const {
@@ -133,7 +135,7 @@ double EyeOffsetModel::drift_mm_per_sqrt_min() const {
   return d;
 }
 
-double EyeOffsetModel::offset_bound_mm() const {
+double EyeOffsetModel::threshold_upper_point_mm() const {
   const std::vector<double> w = posterior_weights(0.0);
   std::map<double, double> by_threshold;
   for (std::size_t k = 0; k < points_.size(); ++k) by_threshold[points_[k].threshold_mm] += w[k];

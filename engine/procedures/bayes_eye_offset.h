@@ -74,8 +74,8 @@ class EyeOffsetModel {
   double drift_mm_per_sqrt_min() const;
   int realignments() const { return realignments_; }
   // The largest offset the person lets happen before re-centring: the upper
-  // 97.5% point of r's posterior (mm).
-  double offset_bound_mm() const;
+  // 97.5% point of r's posterior (mm). It changes only at a realignment.
+  double offset_bound_mm() const { return offset_bound_mm_; }
 
   // The exit law of the walk from the disc of radius r (header): survival
   // and density at t minutes for drift D.
@@ -89,7 +89,9 @@ class EyeOffsetModel {
   };
   // Posterior weights, the open stretch of `open_minutes` included.
   std::vector<double> posterior_weights(double open_minutes) const;
+  double threshold_upper_point_mm() const;
   std::vector<Point> points_;
+  double offset_bound_mm_ = 0.0;
   int realignments_ = 0;
   double last_realign_s_ = 0.0;  // when the person last re-centred (session start: 0)
 };

@@ -121,7 +121,6 @@ class BayesLensModel {
   // walk averaged over the drift's and the threshold's posterior, each
   // capped by its own threshold), never beyond `bound_mm`.
   void advance_eye(bool recentred, double offset_variance_mm2, double bound_mm);
-  double offset_sd_mm() const { return offset_sd_mm_; }
   int field_answers() const { return field_answers_; }
 
   // The likelihood of a scan or brightness answer under field g (outcome
